@@ -1,0 +1,100 @@
+cmake_minimum_required(VERSION 3.20)
+project(sph VERSION 0.1.0 LANGUAGES CXX DESCRIPTION "Header-only C++20 smoothed particle hydrodynamics")
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(SPH_TOP_LEVEL ON)
+else()
+  set(SPH_TOP_LEVEL OFF)
+endif()
+
+option(SPH_BUILD_TESTS "Build the test suite" ${SPH_TOP_LEVEL})
+option(SPH_BUILD_EXAMPLES "Build the examples" ${SPH_TOP_LEVEL})
+option(SPH_BUILD_BENCH "Build the microbenchmarks" ${SPH_TOP_LEVEL})
+option(SPH_BUILD_DOCS "Add the sph_doc target (API reference, needs Doxygen)" ${SPH_TOP_LEVEL})
+option(SPH_INSTALL "Generate the install rules and the CMake package" ${SPH_TOP_LEVEL})
+option(SPH_NATIVE "Compile tests, examples and benchmarks for this machine's processor (-march=native)" ON)
+option(SPH_WARNINGS_AS_ERRORS "Treat warnings as errors in tests, examples and benchmarks" OFF)
+
+if(SPH_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Must come before the target uses CMAKE_INSTALL_INCLUDEDIR.
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP)
+
+add_library(sph INTERFACE)
+add_library(sph::sph ALIAS sph)
+target_compile_features(sph INTERFACE cxx_std_20)
+target_include_directories(sph INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sph INTERFACE Eigen3::Eigen)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(sph INTERFACE OpenMP::OpenMP_CXX)
+  set(SPH_WITH_OPENMP ON)
+else()
+  set(SPH_WITH_OPENMP OFF)
+endif()
+
+# Flags for the project's own executables only; the interface target stays flag-free.
+add_library(sph_project_flags INTERFACE)
+target_compile_options(sph_project_flags INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${SPH_WARNINGS_AS_ERRORS}>:-Werror>
+  $<$<BOOL:${SPH_NATIVE}>:-march=native>)
+
+if(SPH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPH_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(SPH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and package: find_package(sph) gives sph::sph -----------------------------------
+if(SPH_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(SPH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_DATADIR}/cmake/sph
+    CACHE STRING "Where sphConfig.cmake is installed, relative to the prefix")
+
+  install(DIRECTORY include/sph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    FILES_MATCHING PATTERN "*.hpp")
+  install(TARGETS sph EXPORT sphTargets)
+  install(EXPORT sphTargets NAMESPACE sph:: DESTINATION ${SPH_INSTALL_CMAKEDIR})
+
+  configure_package_config_file(cmake/sphConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/sphConfig.cmake
+    INSTALL_DESTINATION ${SPH_INSTALL_CMAKEDIR})
+  # Header-only: any architecture may use the installed package.
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/sphConfigVersion.cmake
+    VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  install(FILES ${PROJECT_BINARY_DIR}/sphConfig.cmake ${PROJECT_BINARY_DIR}/sphConfigVersion.cmake
+    DESTINATION ${SPH_INSTALL_CMAKEDIR})
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+endif()
+
+# ---- API reference: cmake --build build --target sph_doc -> build/docs/api/index.html ---------
+if(SPH_BUILD_DOCS)
+  find_package(Doxygen QUIET)
+  if(DOXYGEN_FOUND)
+    option(SPH_DOC_WARN_AS_ERROR "Fail sph_doc on any Doxygen warning (undocumented entities included)" ON)
+    if(NOT SPH_DOC_WARN_AS_ERROR)
+      set(SPH_DOXYGEN_WARN_AS_ERROR NO)
+    elseif(DOXYGEN_VERSION VERSION_GREATER_EQUAL 1.9.0)
+      set(SPH_DOXYGEN_WARN_AS_ERROR FAIL_ON_WARNINGS)  # report every warning, then fail
+    else()
+      set(SPH_DOXYGEN_WARN_AS_ERROR YES)
+    endif()
+    configure_file(docs/Doxyfile.in ${PROJECT_BINARY_DIR}/docs/Doxyfile @ONLY)
+    add_custom_target(sph_doc
+      COMMAND Doxygen::doxygen ${PROJECT_BINARY_DIR}/docs/Doxyfile
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      COMMENT "Generating the API reference in ${PROJECT_BINARY_DIR}/docs/api"
+      VERBATIM)
+  endif()
+endif()

@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+# Every bench/bench_*.cpp becomes its own Google Benchmark executable.
+file(GLOB SPH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${SPH_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE sph::sph sph_project_flags benchmark::benchmark)
+endforeach()

@@ -1,0 +1,19 @@
+#pragma once
+/// Boundary treatments. A boundary component says how the density (and so the pressure) of
+/// boundary particles is obtained; the solver's loops do the sums.
+#include <concepts>
+
+namespace sph {
+
+/// evolves_density: boundary particles integrate the continuity equation from their fluid
+/// neighbours (dynamic boundary particles); pressure_density(rho) is the density the equation
+/// of state is evaluated at for a boundary particle (to clamp suction, for example).
+template <class B>
+concept BoundaryTreatment = std::floating_point<typename B::scalar_type> &&
+    requires(const B& b, typename B::scalar_type rho) {
+      { B::evolves_density } -> std::convertible_to<bool>;
+      { b.pressure_density(rho) } -> std::same_as<typename B::scalar_type>;
+      { B::name } -> std::convertible_to<const char*>;
+    };
+
+}  // namespace sph

@@ -1,0 +1,34 @@
+#pragma once
+/// Dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007), the SPHysics default:
+/// fixed particles in layers that evolve their density by the continuity equation (Eq. 6)
+/// from their fluid neighbours and get their pressure from the equation of state, so that
+/// fluid approaching a wall meets a rising pressure. With clamp_suction the equation of state
+/// is evaluated at max(rho, rho0), so walls push but never pull (as DualSPHysics does).
+#include <algorithm>
+#include <concepts>
+
+#include <sph/boundary/concepts.hpp>
+#include <sph/core/error.hpp>
+
+namespace sph {
+
+template <std::floating_point S>
+class DynamicBoundary {
+ public:
+  using scalar_type = S;
+  static constexpr bool evolves_density = true;
+  static constexpr const char* name = "dynamic";
+
+  explicit DynamicBoundary(S rho0, bool clamp_suction = true)
+      : rho0_(rho0), clamp_suction_(clamp_suction) {
+    detail::require_positive("rho0", rho0);
+  }
+
+  S pressure_density(S rho) const { return clamp_suction_ ? std::max(rho, rho0_) : rho; }
+
+ private:
+  S rho0_;
+  bool clamp_suction_;
+};
+
+}  // namespace sph

@@ -1,0 +1,20 @@
+#pragma once
+/// Basic vocabulary types shared by every component family.
+#include <Eigen/Core>
+#include <concepts>
+
+namespace sph {
+
+/// A point or vector in D dimensions with scalar type S (float or double).
+template <std::floating_point S, int D>
+using Vec = Eigen::Matrix<S, D, 1>;
+
+/// A D x D tensor (strain rate, stress) with scalar type S.
+template <std::floating_point S, int D>
+using Mat = Eigen::Matrix<S, D, D>;
+
+/// Dimensions a component may be instantiated for.
+template <int D>
+concept SupportedDimension = (D >= 1 && D <= 3);
+
+}  // namespace sph

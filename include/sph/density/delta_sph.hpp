@@ -1,0 +1,41 @@
+#pragma once
+/// delta-SPH density diffusion (Molteni & Colagrossi 2009) with the hydrostatic correction of
+/// Fourtakas et al. (2019), as DualSPHysics uses it:
+///   D_a += delta h c0 sum_b psi_ab (r_ab . grad_a W_ab) / (r_ab^2 + eta^2) m_b/rho_b,
+///   psi_ab = 2 ((rho_a - rho_b) - (rho_a^H - rho_b^H)),  rho_a^H - rho_b^H = -rho0 g (z_a - z_b)/c0^2,
+/// (the linearised hydrostatic density difference), between fluid particles only; delta = 0.1.
+#include <concepts>
+
+#include <sph/core/error.hpp>
+#include <sph/density/concepts.hpp>
+
+namespace sph {
+
+template <std::floating_point S>
+class DeltaSph {
+ public:
+  using scalar_type = S;
+  static constexpr bool reinitialises = false;
+  static constexpr bool diffuses = true;
+  static constexpr const char* name = "delta-sph";
+
+  /// g: magnitude of gravity along -z (0 without gravity).
+  DeltaSph(S delta, S h, S c0, S rho0, S g)
+      : coef_(delta * h * c0), eta2_(S(0.01) * h * h), hydro_(rho0 * g / (c0 * c0)) {
+    detail::require_in_range("delta", delta, S(0), S(1));
+    detail::require_positive("h", h);
+    detail::require_positive("c0", c0);
+    detail::require_positive("rho0", rho0);
+    detail::require(std::isfinite(g) && g >= 0, "g", g, "must be finite and >= 0");
+  }
+
+  S rate(const DiffusionPair<S>& p) const {
+    const S psi = 2 * ((p.rho_a - p.rho_b) + hydro_ * p.dz);
+    return coef_ * psi * p.fac * p.r2 / ((p.r2 + eta2_) * p.rho_b);
+  }
+
+ private:
+  S coef_, eta2_, hydro_;
+};
+
+}  // namespace sph

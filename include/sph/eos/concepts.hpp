@@ -1,0 +1,23 @@
+#pragma once
+/// The equation-of-state interface: the sph::EquationOfState concept.
+#include <concepts>
+
+namespace sph {
+
+/// A barotropic equation of state p = p(rho).
+///
+/// A model of EquationOfState provides, for `const E& e` and a density `S rho > 0`:
+/// - `E::scalar_type`: the floating-point type S of every argument and result;
+/// - `e.pressure(rho)`: the pressure p(rho), zero at the rest density;
+/// - `e.sound_speed(rho)`: the sound speed c(rho) = sqrt(dp/drho);
+/// - `e.rest_density()`: the rest (reference) density rho0 at which p = 0.
+template <class E>
+concept EquationOfState =
+    requires { typename E::scalar_type; } && std::floating_point<typename E::scalar_type> &&
+    requires(const E& e, typename E::scalar_type rho) {
+      { e.pressure(rho) } -> std::same_as<typename E::scalar_type>;
+      { e.sound_speed(rho) } -> std::same_as<typename E::scalar_type>;
+      { e.rest_density() } -> std::same_as<typename E::scalar_type>;
+    };
+
+}  // namespace sph

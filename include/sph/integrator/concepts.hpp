@@ -1,0 +1,74 @@
+#pragma once
+/// Time integrators advance a system of particles d v/dt = F, d rho/dt = D, d r/dt = V (the
+/// seed paper's Eq. 14). They see the system only through IntegrableSystem, so the same
+/// integrator advances an SPH particle set or a test ODE.
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace sph {
+
+/// What an integrator needs from the system it advances:
+/// - moving(): [begin, end) of the particles whose position and velocity evolve;
+/// - evolving(): [begin, end) of the particles whose density evolves (a superset: dynamic
+///   boundary particles evolve density but do not move);
+/// - x(d), v(d), a(d), drift(d): component d of position, velocity, acceleration F and the
+///   velocity that moves the particle V (v itself, or v corrected by XSPH), as pointers;
+/// - rho(), drho(): density and its rate D;
+/// - evaluate_rates(): F, D and V at the current state; time_step(): the stable dt from the
+///   last evaluation (Monaghan & Kos 1999 for SPH, a constant for a test ODE).
+template <class Sys>
+concept IntegrableSystem = requires(Sys& sys, int d) {
+  typename Sys::scalar_type;
+  { Sys::dimension } -> std::convertible_to<int>;
+  { sys.moving() } -> std::same_as<std::pair<std::size_t, std::size_t>>;
+  { sys.evolving() } -> std::same_as<std::pair<std::size_t, std::size_t>>;
+  { sys.x(d) } -> std::same_as<typename Sys::scalar_type*>;
+  { sys.v(d) } -> std::same_as<typename Sys::scalar_type*>;
+  { sys.a(d) } -> std::same_as<typename Sys::scalar_type*>;
+  { sys.drift(d) } -> std::same_as<typename Sys::scalar_type*>;
+  { sys.rho() } -> std::same_as<typename Sys::scalar_type*>;
+  { sys.drho() } -> std::same_as<typename Sys::scalar_type*>;
+  sys.evaluate_rates();
+  { sys.time_step() } -> std::same_as<typename Sys::scalar_type>;
+};
+
+/// A time integrator: step(sys) advances sys by one step and returns the dt it used;
+/// reorder(order) permutes any per-particle history it keeps when the system reorders its
+/// particles (new index k holds old particle order[k]); storage_bytes() is that history's size.
+template <class I, class Sys>
+concept Integrator = IntegrableSystem<Sys> && requires(I& integrator, const I& cintegrator,
+                                                       Sys& sys,
+                                                       std::span<const std::uint32_t> order) {
+  { integrator.step(sys) } -> std::same_as<typename Sys::scalar_type>;
+  integrator.reorder(order);
+  { cintegrator.storage_bytes() } -> std::convertible_to<std::size_t>;
+  { I::evaluations_per_step } -> std::convertible_to<int>;
+};
+
+namespace detail {
+
+/// Parallel loop over [range.first, range.second) (OpenMP when available).
+template <class F>
+void parallel_for(std::pair<std::size_t, std::size_t> range, F&& f) {
+  const std::ptrdiff_t b = std::ptrdiff_t(range.first), e = std::ptrdiff_t(range.second);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = b; i < e; ++i) f(std::size_t(i));
+}
+
+/// Reorders a per-particle array so that new index k holds old element order[k]; entries
+/// beyond order.size() are kept.
+template <class T>
+void apply_order(std::vector<T>& values, std::span<const std::uint32_t> order,
+                 std::vector<T>& scratch) {
+  if (values.size() < order.size()) return;
+  scratch.resize(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = values[order[k]];
+  std::copy(scratch.begin(), scratch.end(), values.begin());
+}
+
+}  // namespace detail
+}  // namespace sph

@@ -1,0 +1,89 @@
+#pragma once
+/// Symplectic position-Verlet (Leimkuhler, Reich & Skeel 1996), the seed paper's
+/// Eqs. (20)-(21), in the form of SPHysics/DualSPHysics: half drift r^{n+1/2} = r^n + dt/2 V^n,
+/// v^{n+1/2} = v^n + dt/2 F^n, rho^{n+1/2} = rho^n + dt/2 D^n; with the rates at n+1/2,
+/// v^{n+1} = v^n + dt F^{n+1/2}, r^{n+1} = r^{n+1/2} + dt/2 (v^{n+1} + V^{n+1/2} - v^{n+1/2}),
+/// and the density updated at the end of the step by
+/// rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -dt D^{n+1/2} / rho^{n+1/2} (Monaghan 2005).
+/// Time-reversible without dissipation; two rate evaluations per step.
+#include <array>
+#include <concepts>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <sph/integrator/concepts.hpp>
+
+namespace sph {
+
+template <std::floating_point S, int D>
+class Symplectic {
+ public:
+  static constexpr int evaluations_per_step = 2;
+  static constexpr const char* name = "symplectic";
+
+  template <IntegrableSystem Sys>
+  S step(Sys& sys) {
+    sys.evaluate_rates();
+    const S dt = sys.time_step();
+    const auto mov = sys.moving();
+    const auto evo = sys.evolving();
+    resize(evo.second);
+    const S half = dt / 2;
+    for (int d = 0; d < D; ++d) {
+      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d), *v0 = v0_[d].data();
+      detail::parallel_for(mov, [=](std::size_t i) {
+        v0[i] = v[i];
+        x[i] = x[i] + half * V[i];
+        v[i] = v[i] + half * a[i];
+      });
+    }
+    {
+      S *rho = sys.rho(), *drho = sys.drho(), *rho0 = rho0_.data();
+      detail::parallel_for(evo, [=](std::size_t i) {
+        rho0[i] = rho[i];
+        rho[i] = rho[i] + half * drho[i];
+      });
+    }
+    sys.evaluate_rates();
+    for (int d = 0; d < D; ++d) {
+      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d);
+      const S* v0 = v0_[d].data();
+      detail::parallel_for(mov, [=](std::size_t i) {
+        const S v_half = v[i];
+        const S v_new = v0[i] + dt * a[i];
+        x[i] = x[i] + half * (v_new + V[i] - v_half);
+        v[i] = v_new;
+      });
+    }
+    {
+      S *rho = sys.rho(), *drho = sys.drho();
+      const S* rho0 = rho0_.data();
+      detail::parallel_for(evo, [=](std::size_t i) {
+        const S eps = -drho[i] / rho[i] * dt;
+        rho[i] = rho0[i] * (2 - eps) / (2 + eps);
+      });
+    }
+    return dt;
+  }
+
+  /// The saved state at n is dead between steps: nothing to reorder.
+  void reorder(std::span<const std::uint32_t>) {}
+
+  std::size_t storage_bytes() const {
+    std::size_t bytes = rho0_.capacity() * sizeof(S);
+    for (const auto& c : v0_) bytes += c.capacity() * sizeof(S);
+    return bytes;
+  }
+
+ private:
+  void resize(std::size_t n) {
+    for (auto& c : v0_) c.resize(n);
+    rho0_.resize(n);
+  }
+
+  std::array<std::vector<S>, D> v0_;
+  std::vector<S> rho0_;
+};
+
+}  // namespace sph

@@ -1,0 +1,89 @@
+#pragma once
+/// Verlet scheme (Verlet 1967) as in SPHysics, the seed paper's Eqs. (18)-(19):
+/// v^{n+1} = v^{n-1} + 2 dt F^n, rho^{n+1} = rho^{n-1} + 2 dt D^n,
+/// r^{n+1} = r^n + dt V^n + dt^2 F^n / 2; every M steps (and on the first) the first-order
+/// step v^{n+1} = v^n + dt F^n, rho^{n+1} = rho^n + dt D^n re-couples the two leapfrog chains.
+/// One rate evaluation per step; keeps v^{n-1} and rho^{n-1}.
+#include <array>
+#include <concepts>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <sph/core/error.hpp>
+#include <sph/integrator/concepts.hpp>
+
+namespace sph {
+
+template <std::floating_point S, int D>
+class Verlet {
+ public:
+  static constexpr int evaluations_per_step = 1;
+  static constexpr const char* name = "verlet";
+
+  /// every_m: period of the first-order step (M = 40 in SPHysics and the seed paper).
+  explicit Verlet(int every_m = 40) : every_m_(every_m) {
+    detail::require(every_m >= 1, "verlet every_m", every_m, "must be >= 1");
+  }
+
+  int every_m() const { return every_m_; }
+
+  template <IntegrableSystem Sys>
+  S step(Sys& sys) {
+    sys.evaluate_rates();
+    const S dt = sys.time_step();
+    const auto mov = sys.moving();
+    const auto evo = sys.evolving();
+    const bool first_order = !has_history_ || steps_ % every_m_ == 0;
+    resize(evo.second);
+    const S half_dt2 = dt * dt / 2;
+    const S vfac = first_order ? dt : 2 * dt;
+    for (int d = 0; d < D; ++d) {
+      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d), *vp = v_prev_[d].data();
+      detail::parallel_for(mov, [=](std::size_t i) {
+        const S vn = v[i];
+        x[i] = x[i] + dt * V[i] + half_dt2 * a[i];
+        v[i] = (first_order ? vn : vp[i]) + vfac * a[i];
+        vp[i] = vn;
+      });
+    }
+    {
+      S *rho = sys.rho(), *drho = sys.drho(), *rp = rho_prev_.data();
+      detail::parallel_for(evo, [=](std::size_t i) {
+        const S rn = rho[i];
+        rho[i] = (first_order ? rn : rp[i]) + vfac * drho[i];
+        rp[i] = rn;
+      });
+    }
+    has_history_ = true;
+    ++steps_;
+    return dt;
+  }
+
+  /// v^{n-1} and rho^{n-1} are live between steps: they follow the particles.
+  void reorder(std::span<const std::uint32_t> order) {
+    for (auto& c : v_prev_) detail::apply_order(c, order, scratch_);
+    detail::apply_order(rho_prev_, order, scratch_);
+  }
+
+  std::size_t storage_bytes() const {
+    std::size_t bytes = rho_prev_.capacity() * sizeof(S);
+    for (const auto& c : v_prev_) bytes += c.capacity() * sizeof(S);
+    return bytes;
+  }
+
+ private:
+  void resize(std::size_t n) {
+    for (auto& c : v_prev_) c.resize(n);
+    rho_prev_.resize(n);
+  }
+
+  int every_m_;
+  long steps_ = 0;
+  bool has_history_ = false;
+  std::array<std::vector<S>, D> v_prev_;
+  std::vector<S> rho_prev_;
+  std::vector<S> scratch_;
+};
+
+}  // namespace sph

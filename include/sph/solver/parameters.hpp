@@ -1,0 +1,37 @@
+#pragma once
+/// Run-time parameters of a solver and the initial particles of a scene.
+#include <vector>
+
+#include <sph/core/error.hpp>
+#include <sph/core/types.hpp>
+#include <sph/neighbour/cell_grid.hpp>
+#include <sph/solver/monitor.hpp>
+
+namespace sph {
+
+/// Numbers that are data, not composition. c0 = 10 sqrt(g H) is the usual weakly
+/// compressible choice (H the still-water depth); courant is C of Monaghan & Kos (1999).
+template <std::floating_point S, int D>
+struct SolverParameters {
+  S dx = 0;                                 ///< initial particle spacing [m]
+  S h = 0;                                  ///< smoothing length [m]
+  S rho0 = 1000;                            ///< rest density [kg/m^3]
+  S c0 = 0;                                 ///< reference sound speed [m/s]
+  Vec<S, D> gravity = Vec<S, D>::Zero();    ///< body force [m/s^2]
+  S courant = S(0.2);                       ///< C in dt = C min(dt_f, dt_cv)
+  S skin = -1;                              ///< neighbour-search skin [m]; < 0: 0.1 h
+  Domain<S, D> domain{};                    ///< particles must stay inside; periodic axes wrap
+  MonitorSettings monitor{};                ///< stability checks
+};
+
+/// The particles a scene starts from: fluid (with optional velocities and densities; rho0 and
+/// zero velocity by default) and fixed boundary particles.
+template <std::floating_point S, int D>
+struct InitialParticles {
+  std::vector<Vec<S, D>> fluid;
+  std::vector<Vec<S, D>> fluid_velocity;
+  std::vector<S> fluid_density;
+  std::vector<Vec<S, D>> boundary;
+};
+
+}  // namespace sph

@@ -1,0 +1,842 @@
+#pragma once
+/// The weakly compressible SPH solver (Monaghan 1994; SPHysics, Gomez-Gesteira et al. 2012):
+/// continuity (Eq. 6), momentum with pressure, viscosity and gravity (Eqs. 8-13), the Tait
+/// equation of state, dynamic boundary particles, and a variable time step (Monaghan & Kos
+/// 1999). The physics of each term lives in the component it belongs to; this file holds the
+/// particle storage and the loops, which are where the speed work is.
+///
+/// Storage is structure-of-arrays. Particles are kept in two groups, boundary [0, nb) and fluid
+/// [nb, nb + nf); each group is ordered by cell of a uniform grid of edge >= R + skin, and the
+/// fluid is re-sorted at the start of every step (a stable counting sort, O(N)), so that the
+/// neighbours of a particle are nine (3D) contiguous runs of memory that the compiler
+/// vectorises. Every particle sums over its own neighbours (no write conflicts, no atomics),
+/// so results do not depend on the number of threads.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <sph/boundary/concepts.hpp>
+#include <sph/core/error.hpp>
+#include <sph/core/types.hpp>
+#include <sph/density/concepts.hpp>
+#include <sph/eos/concepts.hpp>
+#include <sph/integrator/concepts.hpp>
+#include <sph/kernel/concepts.hpp>
+#include <sph/neighbour/cell_grid.hpp>
+#include <sph/solver/monitor.hpp>
+#include <sph/solver/parameters.hpp>
+#include <sph/solver/transport.hpp>
+#include <sph/viscosity/concepts.hpp>
+
+namespace sph {
+
+namespace detail {
+struct Empty {};
+
+/// Number of independent components of a symmetric D x D tensor.
+template <int D>
+inline constexpr int symmetric_size = D * (D + 1) / 2;
+
+/// Row and column of component k of a symmetric tensor stored as xx, yy, (zz), xy, (xz, yz).
+template <int D>
+constexpr std::pair<int, int> symmetric_index(int k) {
+  if (k < D) return {k, k};
+  if (D == 2) return {0, 1};
+  constexpr std::array<std::pair<int, int>, 3> off{{{0, 1}, {0, 2}, {1, 2}}};
+  return off[std::size_t(k - D)];
+}
+}  // namespace detail
+
+/// The components a solver is composed of, all chosen at compile time.
+template <class KernelT, class EosT, class ViscosityT, class DensityT, class IntegratorT,
+          class BoundaryT, class TransportT = NoXsph>
+struct Components {
+  KernelT kernel;
+  EosT eos;
+  ViscosityT viscosity;
+  DensityT density;
+  IntegratorT integrator;
+  BoundaryT boundary;
+  TransportT transport{};
+};
+
+/// Counters of what the solver did.
+struct SolverCounters {
+  long steps = 0;
+  long evaluations = 0;
+  long filter_applications = 0;
+  long mls_fallbacks = 0;          ///< particles where MLS fell back to Shepard
+  double interactions = 0;         ///< candidate pairs within R visited by fluid particles
+};
+
+template <std::floating_point S, int D, Kernel KernelT, EquationOfState EosT, Viscosity ViscosityT,
+          DensityTreatment DensityT, class IntegratorT, BoundaryTreatment BoundaryT,
+          TransportCorrection TransportT = NoXsph>
+  requires(D == 2 || D == 3) && (KernelT::dimension == D) &&
+          std::same_as<typename KernelT::scalar_type, S>
+class Solver {
+ public:
+  using scalar_type = S;
+  static constexpr int dimension = D;
+  using Vector = Vec<S, D>;
+  using ComponentsType =
+      Components<KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT, TransportT>;
+  static constexpr bool uses_sps = ViscosityT::uses_sps;
+  static constexpr bool uses_xsph = TransportT::enabled;
+  static constexpr bool uses_diffusion = DensityT::diffuses;
+  static constexpr int tau_size = detail::symmetric_size<D>;
+
+  Solver(ComponentsType components, const SolverParameters<S, D>& params,
+         const InitialParticles<S, D>& init)
+      : c_(std::move(components)), p_(params) {
+    validate(init);
+    radius_ = c_.kernel.support_radius();
+    skin_ = p_.skin < 0 ? S(0.1) * p_.h : p_.skin;
+    grid_ = CellGrid<S, D>(p_.domain, radius_ + skin_);
+    mass_ = p_.rho0 * std::pow(p_.dx, S(D));
+    nb_ = init.boundary.size();
+    nf_ = init.fluid.size();
+    allocate();
+    for (std::size_t k = 0; k < nb_; ++k) set_particle(k, init.boundary[k], Vector::Zero(), p_.rho0);
+    for (std::size_t k = 0; k < nf_; ++k) {
+      const Vector vel = init.fluid_velocity.empty() ? Vector::Zero() : init.fluid_velocity[k];
+      const S rho = init.fluid_density.empty() ? p_.rho0 : init.fluid_density[k];
+      set_particle(nb_ + k, init.fluid[k], vel, rho);
+    }
+    for (std::size_t i = 0; i < nb_ + nf_; ++i) id_[i] = std::uint32_t(i);
+    sort_group(0, nb_, boundary_bins_, nullptr);
+    sort_fluid();
+  }
+
+  // ---- what the integrator sees (IntegrableSystem) ----
+  std::pair<std::size_t, std::size_t> moving() const { return {nb_, nb_ + nf_}; }
+  std::pair<std::size_t, std::size_t> evolving() const {
+    return {BoundaryT::evolves_density ? 0 : nb_, nb_ + nf_};
+  }
+  S* x(int d) { return x_[std::size_t(d)].data(); }
+  S* v(int d) { return v_[std::size_t(d)].data(); }
+  S* a(int d) { return a_[std::size_t(d)].data(); }
+  S* drift(int d) {
+    if constexpr (uses_xsph) {
+      return drift_[std::size_t(d)].data();
+    } else {
+      return v_[std::size_t(d)].data();
+    }
+  }
+  S* rho() { return rho_.data(); }
+  S* drho() { return drho_.data(); }
+
+  /// d rho/dt, dv/dt and V for every particle at the current state.
+  void evaluate_rates() {
+    ++counters_.evaluations;
+    update_pressure_terms();
+    if constexpr (uses_sps) sps_pass();
+    fluid_pass();
+    if constexpr (BoundaryT::evolves_density) boundary_pass();
+  }
+
+  /// dt = C min(dt_f, dt_cv) (Monaghan & Kos 1999), and 0.125 h^2 / nu with laminar viscosity.
+  S time_step() const {
+    S dt = p_.courant * std::min(dt_force_, dt_cv_);
+    const S nu = c_.viscosity.kinematic_viscosity();
+    if (nu > 0) dt = std::min(dt, S(0.125) * p_.h * p_.h / nu);
+    return dt;
+  }
+
+  // ---- running ----
+
+  /// Advances one step; returns the diagnosis if the monitor fired (the state is then that
+  /// at the end of the failed step and must not be advanced further).
+  std::optional<Diagnosis> step() {
+    if (failure_) return failure_;
+    if (counters_.steps > 0) sort_fluid();
+    const S dt = c_.integrator.step(*this);
+    last_dt_ = dt;
+    time_ += double(dt);
+    ++counters_.steps;
+    wrap_periodic();
+    if constexpr (DensityT::reinitialises) {
+      if (counters_.steps % c_.density.period() == 0) reinitialise_density();
+    }
+    failure_ = check(dt);
+    return failure_;
+  }
+
+  /// Steps until time t_end, max_steps steps or a failure; calls after_step(*this) after each.
+  template <class AfterStep>
+  std::optional<Diagnosis> run_until(double t_end, long max_steps, AfterStep&& after_step) {
+    while (time_ < t_end && counters_.steps < max_steps) {
+      auto fail = step();
+      after_step(*this);
+      if (fail) return fail;
+    }
+    return std::nullopt;
+  }
+
+  /// Shepard or MLS re-initialisation of the fluid density (see the filter components); step()
+  /// calls it every period() steps. Positions must be within skin/2 of where the last sort put
+  /// them, which holds between steps.
+  void reinitialise_density()
+    requires DensityT::reinitialises
+  {
+    ++counters_.filter_applications;
+    constexpr int M = D + 1;
+    const S r2max = radius_ * radius_;
+    const bool mls = c_.density.order() >= 1;
+    double min_rcond = 0;
+    if constexpr (requires { c_.density.min_rcond(); }) min_rcond = c_.density.min_rcond();
+    scratch_.resize(nf_);
+    long fallbacks = 0;
+    const std::ptrdiff_t nc = std::ptrdiff_t(fluid_cells_.size());
+#pragma omp parallel for schedule(dynamic, 8) reduction(+ : fallbacks)
+    for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
+      const std::size_t cell = fluid_cells_[std::size_t(ci)];
+      const auto coords = grid_.coords_of_linear(cell);
+      for (std::size_t k = fluid_bins_.begin(cell); k < fluid_bins_.end(cell); ++k) {
+        const std::size_t i = nb_ + k;
+        Eigen::Matrix<double, M, M> A = Eigen::Matrix<double, M, M>::Zero();
+        Eigen::Matrix<double, M, 1> b = Eigen::Matrix<double, M, 1>::Zero();
+        auto sum_group = [&](const detail::CellBins& bins, std::size_t offset) {
+          grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
+                                                   const Vector& shift) {
+            for (std::size_t jj = bins.begin(first); jj < bins.end(last); ++jj) {
+              const std::size_t j = offset + jj;
+              Eigen::Matrix<double, M, 1> e;
+              e[0] = 1;
+              double r2 = 0;
+              for (int d = 0; d < D; ++d) {
+                e[d + 1] = double(x_[std::size_t(d)][i] - x_[std::size_t(d)][j] - shift[d]);
+                r2 += e[d + 1] * e[d + 1];
+              }
+              if (r2 >= double(r2max)) continue;
+              const double w = double(c_.kernel.w(S(std::sqrt(r2))));
+              const double vol = double(mass_) / double(rho_[j]);
+              if (mls) {
+                A.noalias() += (w * vol) * e * e.transpose();
+                b.noalias() += (w * double(mass_)) * e;
+              } else {
+                A(0, 0) += w * vol;
+                b[0] += w * double(mass_);
+              }
+            }
+          });
+        };
+        sum_group(fluid_bins_, nb_);
+        if (nb_ > 0) sum_group(boundary_bins_, 0);
+        double rho_new = b[0] / A(0, 0);
+        if (mls) {
+          const Eigen::LDLT<Eigen::Matrix<double, M, M>> ldlt(A);
+          if (ldlt.info() == Eigen::Success && ldlt.rcond() >= min_rcond) {
+            const Eigen::Matrix<double, M, 1> beta =
+                ldlt.solve(Eigen::Matrix<double, M, 1>::Unit(0));
+            rho_new = beta.dot(b);
+          } else {
+            ++fallbacks;
+          }
+        }
+        scratch_[k] = S(rho_new);
+      }
+    }
+    std::copy(scratch_.begin(), scratch_.begin() + std::ptrdiff_t(nf_),
+              rho_.begin() + std::ptrdiff_t(nb_));
+    counters_.mls_fallbacks += fallbacks;
+  }
+
+  // ---- state ----
+  double time() const { return time_; }
+  S last_time_step() const { return last_dt_; }
+  const SolverCounters& counters() const { return counters_; }
+  const std::optional<Diagnosis>& failure() const { return failure_; }
+  const ComponentsType& components() const { return c_; }
+  const SolverParameters<S, D>& parameters() const { return p_; }
+  S mass() const { return mass_; }
+  S radius() const { return radius_; }
+  std::size_t boundary_count() const { return nb_; }
+  std::size_t fluid_count() const { return nf_; }
+  std::size_t size() const { return nb_ + nf_; }
+  std::pair<std::size_t, std::size_t> fluid_range() const { return {nb_, nb_ + nf_}; }
+  std::pair<std::size_t, std::size_t> boundary_range() const { return {0, nb_}; }
+  bool is_fluid(std::size_t i) const { return i >= nb_; }
+
+  Vector position(std::size_t i) const { return gather(x_, i); }
+  Vector velocity(std::size_t i) const { return gather(v_, i); }
+  Vector acceleration(std::size_t i) const { return gather(a_, i); }
+  S density(std::size_t i) const { return rho_[i]; }
+  S density_rate(std::size_t i) const { return drho_[i]; }
+  /// Pressure from the equation of state (for boundary particles at the treatment's density).
+  S pressure(std::size_t i) const { return c_.eos.pressure(eos_density(i)); }
+  /// The id particle i had at construction (boundary first, then fluid, in the given order).
+  std::uint32_t id(std::size_t i) const { return id_[i]; }
+  std::span<const S> coordinate(int d) const { return x_[std::size_t(d)]; }
+
+  /// Visits every particle j with |x - x_j| < R: f(j, x - x_j, |x - x_j|^2). For probes.
+  template <class F>
+  void for_each_near(const Vector& point, F&& f) const {
+    if (!grid_.contains([&](int d) { return point[d]; })) return;
+    const S r2max = radius_ * radius_;
+    auto visit = [&](const detail::CellBins& bins, std::size_t offset) {
+      grid_.for_each_neighbour_run(
+          grid_.coords([&](int d) { return point[d]; }),
+          [&](std::size_t first, std::size_t last, const Vector& shift) {
+            for (std::size_t k = bins.begin(first); k < bins.end(last); ++k) {
+              const std::size_t j = offset + k;
+              const Vector rij = point - (position(j) + shift);
+              const S r2 = rij.squaredNorm();
+              if (r2 < r2max) f(j, rij, r2);
+            }
+          });
+    };
+    if (nb_ > 0) visit(boundary_bins_, 0);
+    if (nf_ > 0) visit(fluid_bins_, nb_);
+  }
+
+  /// Memory held per particle, in bytes: every per-particle array of the solver and of its
+  /// integrator, plus the cell arrays, divided by the particle count.
+  double bytes_per_particle() const {
+    std::size_t bytes = c_.integrator.storage_bytes();
+    auto add = [&](const auto& vec) { bytes += vec.capacity() * sizeof(vec[0]); };
+    for (const auto& c : x_) add(c);
+    for (const auto& c : v_) add(c);
+    for (const auto& c : a_) add(c);
+    add(rho_);
+    add(pr_);
+    add(drho_);
+    add(id_);
+    add(scratch_);
+    add(id_scratch_);
+    add(full_order_);
+    if constexpr (uses_xsph) {
+      for (const auto& c : drift_) add(c);
+    }
+    if constexpr (uses_sps) {
+      for (const auto& c : tau_) add(c);
+    }
+    for (const auto* bins : {&fluid_bins_, &boundary_bins_}) {
+      add(bins->keys);
+      add(bins->order);
+      add(bins->starts);
+    }
+    add(fluid_cells_);
+    add(boundary_cells_);
+    return size() == 0 ? 0.0 : double(bytes) / double(size());
+  }
+
+ private:
+  static Vector gather(const std::array<std::vector<S>, D>& a, std::size_t i) {
+    Vector out;
+    for (int d = 0; d < D; ++d) out[d] = a[std::size_t(d)][i];
+    return out;
+  }
+
+  S eos_density(std::size_t i) const {
+    return i < nb_ ? c_.boundary.pressure_density(rho_[i]) : rho_[i];
+  }
+
+  void validate(const InitialParticles<S, D>& init) const {
+    detail::require_positive("dx", p_.dx);
+    detail::require_positive("h", p_.h);
+    detail::require_positive("rho0", p_.rho0);
+    detail::require_positive("c0", p_.c0);
+    detail::require(p_.courant > 0 && p_.courant <= 1, "courant", p_.courant,
+                    "must be in (0, 1]");
+    detail::require(p_.gravity.allFinite(), "gravity", p_.gravity.norm(), "must be finite");
+    detail::require(std::abs(c_.kernel.h() - p_.h) <= S(1e-6) * p_.h, "kernel h", c_.kernel.h(),
+                    "must equal the solver's h = " + detail::format_value(p_.h));
+    detail::require(init.fluid_velocity.empty() || init.fluid_velocity.size() == init.fluid.size(),
+                    "fluid_velocity size", init.fluid_velocity.size(),
+                    "must be 0 or the fluid particle count");
+    detail::require(init.fluid_density.empty() || init.fluid_density.size() == init.fluid.size(),
+                    "fluid_density size", init.fluid_density.size(),
+                    "must be 0 or the fluid particle count");
+    detail::require(init.fluid.size() + init.boundary.size() < (std::size_t(1) << 31),
+                    "particle count", init.fluid.size() + init.boundary.size(), "must be < 2^31");
+    const auto& dom = p_.domain;
+    auto inside = [&](const Vector& x) {
+      return x.allFinite() && (x.array() >= dom.lo.array()).all() &&
+             (x.array() <= dom.hi.array()).all();
+    };
+    for (std::size_t k = 0; k < init.fluid.size(); ++k) {
+      if (!inside(init.fluid[k])) {
+        throw invalid_argument("sph: fluid particle " + std::to_string(k) +
+                               " lies outside the domain (or is not finite)");
+      }
+      if (!init.fluid_density.empty()) {
+        detail::require_positive("fluid_density[" + std::to_string(k) + "]",
+                                 init.fluid_density[k]);
+      }
+    }
+    for (std::size_t k = 0; k < init.boundary.size(); ++k) {
+      if (!inside(init.boundary[k])) {
+        throw invalid_argument("sph: boundary particle " + std::to_string(k) +
+                               " lies outside the domain (or is not finite)");
+      }
+    }
+  }
+
+  void allocate() {
+    const std::size_t n = nb_ + nf_;
+    for (int d = 0; d < D; ++d) {
+      x_[std::size_t(d)].assign(n, S(0));
+      v_[std::size_t(d)].assign(n, S(0));
+      a_[std::size_t(d)].assign(n, S(0));
+      if constexpr (uses_xsph) drift_[std::size_t(d)].assign(n, S(0));
+    }
+    rho_.assign(n, p_.rho0);
+    pr_.assign(n, S(0));
+    drho_.assign(n, S(0));
+    id_.assign(n, 0);
+    if constexpr (uses_sps) {
+      for (auto& c : tau_) c.assign(n, S(0));
+    }
+  }
+
+  void set_particle(std::size_t i, const Vector& pos, const Vector& vel, S rho) {
+    for (int d = 0; d < D; ++d) {
+      x_[std::size_t(d)][i] = pos[d];
+      v_[std::size_t(d)][i] = vel[d];
+    }
+    rho_[i] = rho;
+  }
+
+  /// Sorts particles [begin, end) by cell; reorders their arrays; bins holds the cell ranges
+  /// relative to begin. Returns the order applied (new k holds old begin + order[k]).
+  void sort_group(std::size_t begin, std::size_t end, detail::CellBins& bins,
+                  std::vector<std::size_t>* cells) {
+    const std::size_t n = end - begin;
+    bins.keys.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = begin + k;
+      bins.keys[k] = std::uint32_t(
+          grid_.linear(grid_.coords([&](int d) { return x_[std::size_t(d)][i]; })));
+    }
+    bins.sort(grid_.cell_count());
+    auto reorder = [&](auto& vec, auto& scratch) {
+      scratch.resize(n);
+      for (std::size_t k = 0; k < n; ++k) scratch[k] = vec[begin + bins.order[k]];
+      std::copy(scratch.begin(), scratch.end(), vec.begin() + std::ptrdiff_t(begin));
+    };
+    for (int d = 0; d < D; ++d) {
+      reorder(x_[std::size_t(d)], scratch_);
+      reorder(v_[std::size_t(d)], scratch_);
+    }
+    reorder(rho_, scratch_);
+    reorder(id_, id_scratch_);
+    auto& list = cells ? *cells : boundary_cells_;
+    list.clear();
+    for (std::size_t c = 0; c < grid_.cell_count(); ++c) {
+      if (bins.begin(c) != bins.end(c)) list.push_back(c);
+    }
+  }
+
+  void sort_fluid() {
+    sort_group(nb_, nb_ + nf_, fluid_bins_, &fluid_cells_);
+    full_order_.resize(nb_ + nf_);
+    for (std::size_t i = 0; i < nb_; ++i) full_order_[i] = std::uint32_t(i);
+    for (std::size_t k = 0; k < nf_; ++k) full_order_[nb_ + k] = std::uint32_t(nb_ + fluid_bins_.order[k]);
+    c_.integrator.reorder(full_order_);
+  }
+
+  void update_pressure_terms() {
+    const std::ptrdiff_t n = std::ptrdiff_t(nb_ + nf_);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const S r = eos_density(std::size_t(i));
+      pr_[std::size_t(i)] = c_.eos.pressure(r) / (r * r);
+    }
+  }
+
+  // ---- the particle loops ----
+
+  /// Raw pointers to the arrays a pair loop reads for neighbour j.
+  struct Source {
+    std::array<const S*, D> x, v;
+    const S* rho;
+    const S* pr;
+    std::array<const S*, tau_size> tau;
+  };
+
+  Source source(std::size_t offset) const {
+    Source s{};
+    for (int d = 0; d < D; ++d) {
+      s.x[std::size_t(d)] = x_[std::size_t(d)].data() + offset;
+      s.v[std::size_t(d)] = v_[std::size_t(d)].data() + offset;
+    }
+    s.rho = rho_.data() + offset;
+    s.pr = pr_.data() + offset;
+    if constexpr (uses_sps) {
+      for (int k = 0; k < tau_size; ++k) s.tau[std::size_t(k)] = tau_[std::size_t(k)].data() + offset;
+    }
+    return s;
+  }
+
+  /// Calls f(cell, first, last, shift) for the neighbour runs of every non-empty cell in
+  /// cells, in parallel over cells; f gets the runs as begin/end positions in bins.
+  template <class F>
+  void parallel_over_cells(const std::vector<std::size_t>& cells, F&& f) const {
+    const std::ptrdiff_t nc = std::ptrdiff_t(cells.size());
+#pragma omp parallel for schedule(dynamic, 8)
+    for (std::ptrdiff_t ci = 0; ci < nc; ++ci) f(cells[std::size_t(ci)]);
+  }
+
+  /// Accumulators of one fluid particle's sums.
+  struct FluidSums {
+    S ax = 0, ay = 0, az = 0;
+    S dr = 0;
+    S xx = 0, xy = 0, xz = 0;
+    S mu_max = 0;
+    S r2_min = std::numeric_limits<S>::max();
+    S pairs = 0;
+  };
+
+  /// Sums of fluid particle i over neighbours [jb, je) of group src (shifted by shift).
+  /// j_fluid: the neighbours are fluid (XSPH and density diffusion apply; SPS stress read).
+  template <bool JFluid>
+  void fluid_run(std::size_t i, const Source& src, std::size_t jb, std::size_t je,
+                 const Vector& shift, std::size_t self, FluidSums& out) const {
+    const S xi = x_[0][i] - shift[0], yi = x_[1][i] - shift[1];
+    const S zi = D == 3 ? x_[D - 1][i] - shift[D - 1] : S(0);
+    const S vxi = v_[0][i], vyi = v_[1][i], vzi = D == 3 ? v_[D - 1][i] : S(0);
+    const S rhoi = rho_[i], pri = pr_[i];
+    std::array<S, tau_size> taui{};
+    if constexpr (uses_sps) {
+      for (int k = 0; k < tau_size; ++k) taui[std::size_t(k)] = tau_[std::size_t(k)][i];
+    }
+    const S r2max = radius_ * radius_;
+    const S h = p_.h, eta2 = S(0.01) * p_.h * p_.h;
+    const auto& kernel = c_.kernel;
+    const auto& visc = c_.viscosity;
+    const auto& dens = c_.density;
+    const S* sx = src.x[0];
+    const S* sy = src.x[1];
+    const S* sz = src.x[D - 1];
+    const S* svx = src.v[0];
+    const S* svy = src.v[1];
+    const S* svz = src.v[D - 1];
+    const S* srho = src.rho;
+    const S* spr = src.pr;
+    S ax = 0, ay = 0, az = 0, dr = 0, xx = 0, xy = 0, xz = 0, mu_max = 0, pairs = 0;
+    S r2_min = std::numeric_limits<S>::max();
+#pragma omp simd reduction(+ : ax, ay, az, dr, xx, xy, xz, pairs) reduction(max : mu_max) \
+    reduction(min : r2_min)
+    for (std::size_t j = jb; j < je; ++j) {
+      const S rx = xi - sx[j], ry = yi - sy[j];
+      const S rz = D == 3 ? zi - sz[j] : S(0);
+      const S r2 = rx * rx + ry * ry + rz * rz;
+      const bool in = r2 < r2max;
+      const S r = std::sqrt(r2);
+      const S fac = in ? kernel.grad_factor(r) : S(0);
+      const S vx = vxi - svx[j], vy = vyi - svy[j];
+      const S vz = D == 3 ? vzi - svz[j] : S(0);
+      const S vr = vx * rx + vy * ry + vz * rz;
+      const S rhoj = srho[j];
+      dr += fac * vr;
+      S pterm = pri + spr[j];
+      const ViscousTerms<S> vt = visc.terms(PairState<S>{vr, r2, fac, rhoi, rhoj});
+      if constexpr (ViscosityT::has_pi) pterm += vt.pi;
+      S gx = -pterm * fac * rx, gy = -pterm * fac * ry, gz = -pterm * fac * rz;
+      if constexpr (ViscosityT::has_lambda) {
+        gx += vt.lambda * vx;
+        gy += vt.lambda * vy;
+        gz += vt.lambda * vz;
+      }
+      if constexpr (uses_sps) {
+        // (tau_a/rho_a^2 + tau_b/rho_b^2) . grad_a W, tau stored divided by rho^2; boundary
+        // particles carry no SPS stress.
+        std::array<S, tau_size> t = taui;
+        if constexpr (JFluid) {
+          for (int q = 0; q < tau_size; ++q) t[std::size_t(q)] += src.tau[std::size_t(q)][j];
+        }
+        if constexpr (D == 3) {
+          gx += fac * (t[0] * rx + t[3] * ry + t[4] * rz);
+          gy += fac * (t[3] * rx + t[1] * ry + t[5] * rz);
+          gz += fac * (t[4] * rx + t[5] * ry + t[2] * rz);
+        } else {
+          gx += fac * (t[0] * rx + t[2] * ry);
+          gy += fac * (t[2] * rx + t[1] * ry);
+        }
+      }
+      ax += gx;
+      ay += gy;
+      az += gz;
+      if constexpr (uses_diffusion && JFluid) {
+        dr += dens.rate(DiffusionPair<S>{rhoi, rhoj, D == 3 ? rz : ry, r2, fac});
+      }
+      if constexpr (uses_xsph && JFluid) {
+        const S w = in ? kernel.w(r) * 2 / (rhoi + rhoj) : S(0);
+        xx -= w * vx;
+        xy -= w * vy;
+        xz -= w * vz;
+      }
+      const S mu = in ? std::abs(h * vr / (r2 + eta2)) : S(0);
+      mu_max = std::max(mu_max, mu);
+      const bool other = in && j != self;
+      r2_min = std::min(r2_min, other ? r2 : std::numeric_limits<S>::max());
+      pairs += other ? S(1) : S(0);
+    }
+    out.ax += ax;
+    out.ay += ay;
+    out.az += az;
+    out.dr += dr;
+    out.xx += xx;
+    out.xy += xy;
+    out.xz += xz;
+    out.mu_max = std::max(out.mu_max, mu_max);
+    out.r2_min = std::min(out.r2_min, r2_min);
+    out.pairs += pairs;
+  }
+
+  /// Accelerations, density rates and drift velocities of all fluid particles.
+  void fluid_pass() {
+    const Source fluid_src = source(nb_);
+    const Source bound_src = source(0);
+    S amax2 = 0, mu_max = 0, r2_min = std::numeric_limits<S>::max();
+    double pairs = 0;
+    std::size_t closest = 0;
+    const std::ptrdiff_t nc = std::ptrdiff_t(fluid_cells_.size());
+    const S eps = S(c_.transport.epsilon());
+#pragma omp parallel
+    {
+      S t_amax2 = 0, t_mu = 0, t_r2 = std::numeric_limits<S>::max();
+      double t_pairs = 0;
+      std::size_t t_closest = 0;
+#pragma omp for schedule(dynamic, 8) nowait
+      for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
+        const std::size_t cell = fluid_cells_[std::size_t(ci)];
+        const auto coords = grid_.coords_of_linear(cell);
+        struct Run {
+          std::size_t fb, fe, bb, be;
+          Vector shift;
+        };
+        std::array<Run, 27> runs;
+        int nruns = 0;
+        grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
+                                                 const Vector& shift) {
+          runs[std::size_t(nruns++)] =
+              Run{fluid_bins_.begin(first), fluid_bins_.end(last),
+                  nb_ > 0 ? boundary_bins_.begin(first) : 0, nb_ > 0 ? boundary_bins_.end(last) : 0,
+                  shift};
+        });
+        for (std::size_t k = fluid_bins_.begin(cell); k < fluid_bins_.end(cell); ++k) {
+          const std::size_t i = nb_ + k;
+          FluidSums s;
+          for (int r = 0; r < nruns; ++r) {
+            const Run& run = runs[std::size_t(r)];
+            fluid_run<true>(i, fluid_src, run.fb, run.fe, run.shift, k, s);
+            if (run.bb != run.be) {
+              fluid_run<false>(i, bound_src, run.bb, run.be, run.shift, std::size_t(-1), s);
+            }
+          }
+          const S acc[3] = {mass_ * s.ax + p_.gravity[0], mass_ * s.ay + p_.gravity[1],
+                            D == 3 ? mass_ * s.az + p_.gravity[D - 1] : S(0)};
+          a_[0][i] = acc[0];
+          a_[1][i] = acc[1];
+          if constexpr (D == 3) a_[2][i] = acc[2];
+          drho_[i] = mass_ * s.dr;
+          if constexpr (uses_xsph) {
+            drift_[0][i] = v_[0][i] + eps * mass_ * s.xx;
+            drift_[1][i] = v_[1][i] + eps * mass_ * s.xy;
+            if constexpr (D == 3) drift_[2][i] = v_[2][i] + eps * mass_ * s.xz;
+          }
+          t_amax2 = std::max(t_amax2, acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
+          t_mu = std::max(t_mu, s.mu_max);
+          if (s.r2_min < t_r2) {
+            t_r2 = s.r2_min;
+            t_closest = i;
+          }
+          t_pairs += double(s.pairs);
+        }
+      }
+#pragma omp critical(sph_fluid_pass_reduce)
+      {
+        amax2 = std::max(amax2, t_amax2);
+        mu_max = std::max(mu_max, t_mu);
+        if (t_r2 < r2_min || (t_r2 == r2_min && t_closest < closest)) {
+          r2_min = t_r2;
+          closest = t_closest;
+        }
+        pairs += t_pairs;
+      }
+    }
+    dt_force_ = amax2 > 0 ? std::sqrt(p_.h / std::sqrt(amax2)) : std::numeric_limits<S>::max();
+    dt_cv_ = p_.h / (c_.eos.sound_speed(p_.rho0) + mu_max);
+    closest_r2_ = r2_min;
+    closest_particle_ = closest;
+    counters_.interactions += pairs;
+  }
+
+  /// Density rate of the boundary particles from their fluid neighbours (v_a = 0).
+  void boundary_pass() {
+    const S r2max = radius_ * radius_;
+    const S* fx = x_[0].data() + nb_;
+    const S* fy = x_[1].data() + nb_;
+    const S* fz = x_[D - 1].data() + nb_;
+    const S* fvx = v_[0].data() + nb_;
+    const S* fvy = v_[1].data() + nb_;
+    const S* fvz = v_[D - 1].data() + nb_;
+    const auto& kernel = c_.kernel;
+    parallel_over_cells(boundary_cells_, [&](std::size_t cell) {
+      struct Run {
+        std::size_t jb, je;
+        Vector shift;
+      };
+      std::array<Run, 27> runs;
+      int nruns = 0;
+      grid_.for_each_neighbour_run(grid_.coords_of_linear(cell),
+                                   [&](std::size_t first, std::size_t last, const Vector& shift) {
+                                     const std::size_t jb = fluid_bins_.begin(first);
+                                     const std::size_t je = fluid_bins_.end(last);
+                                     if (jb != je) runs[std::size_t(nruns++)] = Run{jb, je, shift};
+                                   });
+      for (std::size_t i = boundary_bins_.begin(cell); i < boundary_bins_.end(cell); ++i) {
+        S dr = 0;
+        for (int r = 0; r < nruns; ++r) {
+          const Run& run = runs[std::size_t(r)];
+          const S xi = x_[0][i] - run.shift[0], yi = x_[1][i] - run.shift[1];
+          const S zi = D == 3 ? x_[D - 1][i] - run.shift[D - 1] : S(0);
+#pragma omp simd reduction(+ : dr)
+          for (std::size_t j = run.jb; j < run.je; ++j) {
+            const S rx = xi - fx[j], ry = yi - fy[j];
+            const S rz = D == 3 ? zi - fz[j] : S(0);
+            const S r2 = rx * rx + ry * ry + rz * rz;
+            const S fac = r2 < r2max ? kernel.grad_factor(std::sqrt(r2)) : S(0);
+            const S vz = D == 3 ? fvz[j] : S(0);
+            dr -= fac * (fvx[j] * rx + fvy[j] * ry + vz * rz);
+          }
+        }
+        drho_[i] = mass_ * dr;
+      }
+    });
+  }
+
+  /// Strain rate and SPS stress of every fluid particle (Dalrymple & Rogers 2006): the
+  /// velocity gradient sum_b V_b (v_b - v_a) (x) grad_a W_ab over fluid and boundary
+  /// neighbours; tau is stored divided by rho^2, as the momentum equation uses it.
+  void sps_pass()
+    requires uses_sps
+  {
+    const S r2max = radius_ * radius_;
+    parallel_over_cells(fluid_cells_, [&](std::size_t cell) {
+      const auto coords = grid_.coords_of_linear(cell);
+      for (std::size_t k = fluid_bins_.begin(cell); k < fluid_bins_.end(cell); ++k) {
+        const std::size_t i = nb_ + k;
+        Mat<S, D> grad = Mat<S, D>::Zero();
+        auto sum_group = [&](const detail::CellBins& bins, std::size_t offset) {
+          grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
+                                                   const Vector& shift) {
+            for (std::size_t jj = bins.begin(first); jj < bins.end(last); ++jj) {
+              const std::size_t j = offset + jj;
+              Vector rij, vji;
+              for (int d = 0; d < D; ++d) {
+                rij[d] = x_[std::size_t(d)][i] - x_[std::size_t(d)][j] - shift[d];
+                vji[d] = v_[std::size_t(d)][j] - v_[std::size_t(d)][i];
+              }
+              const S r2 = rij.squaredNorm();
+              if (r2 >= r2max || j == i) continue;
+              const S fac = c_.kernel.grad_factor(std::sqrt(r2)) / rho_[j];
+              grad.noalias() += (fac * vji) * rij.transpose();
+            }
+          });
+        };
+        sum_group(fluid_bins_, nb_);
+        if (nb_ > 0) sum_group(boundary_bins_, 0);
+        grad *= mass_;
+        const Mat<S, D> strain = (grad + grad.transpose()) / 2;
+        const Mat<S, D> tau = c_.viscosity.sps_stress(strain, rho_[i]) / (rho_[i] * rho_[i]);
+        for (int q = 0; q < tau_size; ++q) {
+          const auto [r, c] = detail::symmetric_index<D>(q);
+          tau_[std::size_t(q)][i] = tau(r, c);
+        }
+      }
+    });
+  }
+
+  void wrap_periodic() {
+    const auto& dom = p_.domain;
+    for (int d = 0; d < D; ++d) {
+      if (!dom.periodic[std::size_t(d)]) continue;
+      const S lo = dom.lo[d], period = dom.hi[d] - dom.lo[d];
+      S* xd = x_[std::size_t(d)].data();
+      for (std::size_t i = nb_; i < nb_ + nf_; ++i) {
+        if (xd[i] < lo) xd[i] += period;
+        if (xd[i] >= lo + period) xd[i] -= period;
+      }
+    }
+  }
+
+  /// The stability monitor (see MonitorSettings); returns the first failure found.
+  std::optional<Diagnosis> check(S dt) const {
+    const auto& m = p_.monitor;
+    auto fail = [&](FailureCheck what, std::size_t i, std::string quantity, double value) {
+      return Diagnosis{time_, counters_.steps, what, id_[i], std::move(quantity), value};
+    };
+    const S lo = p_.rho0 * S(1 - m.density_band), hi = p_.rho0 * S(1 + m.density_band);
+    const auto& dom = p_.domain;
+    S vmax = 0;
+    for (std::size_t i = 0; i < nb_ + nf_; ++i) {
+      if (!std::isfinite(rho_[i])) return fail(FailureCheck::non_finite, i, "density", rho_[i]);
+      if (i < nb_) continue;
+      for (int d = 0; d < D; ++d) {
+        const S xd = x_[std::size_t(d)][i], vd = v_[std::size_t(d)][i];
+        if (!std::isfinite(xd)) return fail(FailureCheck::non_finite, i, "position", xd);
+        if (!std::isfinite(vd)) return fail(FailureCheck::non_finite, i, "velocity", vd);
+        if (xd < dom.lo[d] || xd > dom.hi[d]) {
+          return fail(FailureCheck::left_domain, i, "position along axis " + std::to_string(d),
+                      xd);
+        }
+      }
+      if (rho_[i] < lo || rho_[i] > hi) {
+        return fail(FailureCheck::density_out_of_band, i, "density", rho_[i]);
+      }
+      vmax = std::max(vmax, velocity(i).norm());
+    }
+    const S dmin = S(m.min_distance_fraction) * p_.dx;
+    if (nf_ > 0 && closest_r2_ < dmin * dmin) {
+      return fail(FailureCheck::particles_too_close, closest_particle_, "distance / dx",
+                  std::sqrt(closest_r2_) / p_.dx);
+    }
+    if (double(dt) < m.min_time_step || !std::isfinite(dt)) {
+      return fail(FailureCheck::time_step_collapse, nb_, "dt", dt);
+    }
+    if (2 * dt * vmax > skin_) {
+      return fail(FailureCheck::moved_beyond_skin, nb_, "2 dt |v|max / skin", 2 * dt * vmax / skin_);
+    }
+    return std::nullopt;
+  }
+
+  ComponentsType c_;
+  SolverParameters<S, D> p_;
+  S radius_ = 0, skin_ = 0, mass_ = 0;
+  std::size_t nb_ = 0, nf_ = 0;
+  CellGrid<S, D> grid_{};
+  detail::CellBins fluid_bins_, boundary_bins_;
+  std::vector<std::size_t> fluid_cells_, boundary_cells_;
+  std::array<std::vector<S>, D> x_, v_, a_;
+  std::vector<S> rho_, pr_, drho_;
+  std::vector<std::uint32_t> id_;
+  [[no_unique_address]] std::conditional_t<uses_xsph, std::array<std::vector<S>, D>, detail::Empty>
+      drift_;
+  [[no_unique_address]] std::conditional_t<uses_sps, std::array<std::vector<S>, tau_size>,
+                                           detail::Empty>
+      tau_;
+  std::vector<S> scratch_;
+  std::vector<std::uint32_t> id_scratch_;
+  std::vector<std::uint32_t> full_order_;
+  S dt_force_ = std::numeric_limits<S>::max(), dt_cv_ = std::numeric_limits<S>::max();
+  S closest_r2_ = std::numeric_limits<S>::max();
+  std::size_t closest_particle_ = 0;
+  double time_ = 0;
+  S last_dt_ = 0;
+  SolverCounters counters_;
+  std::optional<Diagnosis> failure_;
+};
+
+}  // namespace sph

@@ -1,0 +1,52 @@
+#pragma once
+/// Laminar viscosity plus Sub-Particle-Scale turbulence (Gotoh et al. 2001; Dalrymple & Rogers
+/// 2006), the seed paper's Eq. (13). The laminar part is LaminarViscosity; the SPS stress is the
+/// eddy-viscosity closure, with Favre averaging,
+///   tau_ij / rho = nu_t (2 S_ij - 2/3 S_kk delta_ij) - 2/3 C_I dl^2 |S|^2 delta_ij,
+///   nu_t = (C_s dl)^2 |S|, |S| = sqrt(2 S_ij S_ij),
+/// with Smagorinsky C_s = 0.12, C_I = 0.0066 and dl the particle spacing.
+#include <cmath>
+#include <concepts>
+
+#include <sph/core/error.hpp>
+#include <sph/viscosity/laminar.hpp>
+
+namespace sph {
+
+template <std::floating_point S>
+class LaminarSpsViscosity {
+ public:
+  using scalar_type = S;
+  static constexpr bool has_pi = false;
+  static constexpr bool has_lambda = true;
+  static constexpr bool uses_sps = true;
+  static constexpr const char* name = "laminar+sps";
+
+  LaminarSpsViscosity(S nu0, S h, S dl, S cs = S(0.12), S ci = S(0.0066))
+      : laminar_(nu0, h), cs_dl2_((cs * dl) * (cs * dl)), ci_dl2_(ci * dl * dl) {
+    detail::require_positive("dl", dl);
+    detail::require_in_range("cs", cs, S(0), S(1));
+    detail::require_in_range("ci", ci, S(0), S(1));
+  }
+
+  S kinematic_viscosity() const { return laminar_.kinematic_viscosity(); }
+
+  ViscousTerms<S> terms(const PairState<S>& p) const { return laminar_.terms(p); }
+
+  /// tau = rho (nu_t (2 S - 2/3 tr(S) I) - 2/3 C_I dl^2 |S|^2 I) from the strain rate S.
+  template <int D>
+  Mat<S, D> sps_stress(const Mat<S, D>& strain, S rho) const {
+    const S s2 = 2 * strain.squaredNorm();
+    const S nu_t = cs_dl2_ * std::sqrt(s2);
+    const S iso = -S(2) / 3 * (nu_t * strain.trace() + ci_dl2_ * s2);
+    Mat<S, D> tau = 2 * nu_t * strain;
+    tau.diagonal().array() += iso;
+    return rho * tau;
+  }
+
+ private:
+  LaminarViscosity<S> laminar_;
+  S cs_dl2_, ci_dl2_;
+};
+
+}  // namespace sph

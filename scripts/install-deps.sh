@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs everything sph needs to build, test, benchmark, run and plot, on Debian 12.
+# This is the one list of system packages: README and .ci/run both call this script.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential   # g++ 12, make, libgomp (OpenMP)
+  cmake             # >= 3.20
+  git
+  ca-certificates
+  libeigen3-dev     # vectors and small matrices
+  doctest-dev       # tests
+  libbenchmark-dev  # bench/
+  libnanoflann-dev  # k-d tree neighbour search
+  python3
+  python3-numpy
+  python3-vtk9      # reading the VTK output in validation scripts
+  gnuplot-nox       # validation plots
+  doxygen           # optional API reference (target sph_doc)
+)
+
+SUDO=()
+if [[ "$(id -u)" -ne 0 ]]; then
+  SUDO=(sudo)
+fi
+
+export DEBIAN_FRONTEND=noninteractive
+"${SUDO[@]}" apt-get update
+"${SUDO[@]}" apt-get install -y --no-install-recommends "${PACKAGES[@]}"
