@@ -32,6 +32,10 @@ target_include_directories(sph INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sph INTERFACE Eigen3::Eigen)
+# The particle loops take square roots inside `omp simd` loops; with errno semantics GCC and
+# Clang must branch around every sqrt and the loops stay scalar. Math functions then no longer
+# set errno, which C++ code does not rely on.
+target_compile_options(sph INTERFACE $<$<OR:$<CXX_COMPILER_ID:GNU>,$<CXX_COMPILER_ID:Clang>>:-fno-math-errno>)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(sph INTERFACE OpenMP::OpenMP_CXX)
   set(SPH_WITH_OPENMP ON)
@@ -43,7 +47,7 @@ endif()
 add_library(sph_project_flags INTERFACE)
 target_compile_options(sph_project_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${SPH_WARNINGS_AS_ERRORS}>:-Werror>
-  $<$<BOOL:${SPH_NATIVE}>:-march=native>)
+  $<$<BOOL:${SPH_NATIVE}>:-march=native -mprefer-vector-width=512>)
 
 if(SPH_BUILD_TESTS)
   enable_testing()

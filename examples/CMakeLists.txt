@@ -1,1 +1,1 @@
-# examples are added here
+add_subdirectory(dambreak)

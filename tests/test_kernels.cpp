@@ -187,16 +187,14 @@ TEST_CASE_TEMPLATE_DEFINE("kernel gradient integrates to zero and its first mome
     const GaussLegendre rule = gauss_legendre(per_axis);
     std::array<double, D> total{};
     double total_magnitude = 0;
-    std::array<int, D> index{};
     const long points = std::lround(std::pow(per_axis, D));
     for (long point = 0; point < points; ++point) {
       long rest = point;
       sph::Vec<S, D> x;
       double weight = std::pow(support, D);
       for (int d = 0; d < D; ++d) {
-        index[static_cast<std::size_t>(d)] = static_cast<int>(rest % per_axis);
+        const auto n = static_cast<std::size_t>(rest % per_axis);
         rest /= per_axis;
-        const auto n = static_cast<std::size_t>(index[static_cast<std::size_t>(d)]);
         x[d] = static_cast<S>(support * rule.nodes[n]);
         weight *= rule.weights[n];
       }

@@ -34,3 +34,4 @@
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/transport.hpp>
 #include <sph/solver/solver.hpp>
+#include <sph/io/vtk.hpp>

@@ -1,8 +1,8 @@
 #pragma once
 /// Builders of particle lattices for scenes: fluid blocks, tank walls (closed or open top) and
 /// box obstacles, in 2D and 3D. Fluid particles sit at cell centres of a lattice of spacing dx
-/// ((k + 1/2) dx from a face) and wall layers at -(l + 1/2) dx, so the wall surface lies half
-/// way between the last fluid and the first boundary layer.
+/// (about (k + 1/2) dx from a face) and wall layers at -(l + 1/2) dx, so the wall surface lies
+/// half way between the last fluid and the first boundary layer.
 #include <array>
 #include <cmath>
 #include <vector>
@@ -21,7 +21,8 @@ struct Box {
 
 namespace detail {
 
-/// Calls f(point) for every lattice point lo + (k + 1/2) dx inside [lo, hi].
+/// Calls f(point) for every point of a lattice of spacing dx centred in [lo, hi]: along each
+/// axis, n = floor((hi - lo)/dx) points at lo + g/2 + (k + 1/2) dx, g = hi - lo - n dx.
 template <std::floating_point S, int D, class F>
 void for_each_lattice_point(const Vec<S, D>& lo, const Vec<S, D>& hi, S dx, F&& f) {
   require_positive("dx", dx);
@@ -33,6 +34,8 @@ void for_each_lattice_point(const Vec<S, D>& lo, const Vec<S, D>& hi, S dx, F&& 
     n[std::size_t(d)] = long(std::floor((hi[d] - lo[d]) / dx + S(1e-6)));
     total *= n[std::size_t(d)];
   }
+  Vec<S, D> start;
+  for (int d = 0; d < D; ++d) start[d] = lo[d] + (hi[d] - lo[d] - S(n[std::size_t(d)]) * dx) / 2;
   require(total <= 400000000L, "lattice points", total, "must be <= 4e8: dx too small?");
   std::array<long, D> k{};
   for (long idx = 0; idx < total; ++idx) {
@@ -41,7 +44,7 @@ void for_each_lattice_point(const Vec<S, D>& lo, const Vec<S, D>& hi, S dx, F&& 
     for (int d = 0; d < D; ++d) {
       k[std::size_t(d)] = rest % n[std::size_t(d)];
       rest /= n[std::size_t(d)];
-      p[d] = lo[d] + (S(k[std::size_t(d)]) + S(0.5)) * dx;
+      p[d] = start[d] + (S(k[std::size_t(d)]) + S(0.5)) * dx;
     }
     f(p);
   }

@@ -2,6 +2,7 @@
 /// Time integrators advance a system of particles d v/dt = F, d rho/dt = D, d r/dt = V (the
 /// seed paper's Eq. 14). They see the system only through IntegrableSystem, so the same
 /// integrator advances an SPH particle set or a test ODE.
+#include <array>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -57,6 +58,29 @@ void parallel_for(std::pair<std::size_t, std::size_t> range, F&& f) {
   const std::ptrdiff_t b = std::ptrdiff_t(range.first), e = std::ptrdiff_t(range.second);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = b; i < e; ++i) f(std::size_t(i));
+}
+
+/// The state arrays of an IntegrableSystem as pointers, fetched once per stage.
+template <class Sys>
+struct StatePointers {
+  using S = typename Sys::scalar_type;
+  std::array<S*, Sys::dimension> x, v, a, drift;
+  S* rho;
+  S* drho;
+};
+
+template <class Sys>
+StatePointers<Sys> state_pointers(Sys& sys) {
+  StatePointers<Sys> p{};
+  for (int d = 0; d < Sys::dimension; ++d) {
+    p.x[std::size_t(d)] = sys.x(d);
+    p.v[std::size_t(d)] = sys.v(d);
+    p.a[std::size_t(d)] = sys.a(d);
+    p.drift[std::size_t(d)] = sys.drift(d);
+  }
+  p.rho = sys.rho();
+  p.drho = sys.drho();
+  return p;
 }
 
 /// Reorders a per-particle array so that new index k holds old element order[k]; entries

@@ -26,37 +26,35 @@ class PredictorCorrector {
     const auto evo = sys.evolving();
     resize(evo.second);
     const S half = dt / 2;
+    const auto P = detail::state_pointers(sys);
+    std::array<S*, D> x0, v0;
     for (int d = 0; d < D; ++d) {
-      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d);
-      S *x0 = x0_[d].data(), *v0 = v0_[d].data();
-      detail::parallel_for(mov, [=](std::size_t i) {
-        x0[i] = x[i];
-        v0[i] = v[i];
-        x[i] = x[i] + half * V[i];
-        v[i] = v[i] + half * a[i];
-      });
+      x0[std::size_t(d)] = x0_[std::size_t(d)].data();
+      v0[std::size_t(d)] = v0_[std::size_t(d)].data();
     }
-    {
-      S *rho = sys.rho(), *drho = sys.drho(), *rho0 = rho0_.data();
-      detail::parallel_for(evo, [=](std::size_t i) {
-        rho0[i] = rho[i];
-        rho[i] = rho[i] + half * drho[i];
-      });
-    }
+    S* rho0 = rho0_.data();
+    detail::parallel_for(evo, [&](std::size_t i) {
+      if (i >= mov.first && i < mov.second) {
+        for (std::size_t d = 0; d < std::size_t(D); ++d) {
+          x0[d][i] = P.x[d][i];
+          v0[d][i] = P.v[d][i];
+          P.x[d][i] += half * P.drift[d][i];
+          P.v[d][i] += half * P.a[d][i];
+        }
+      }
+      rho0[i] = P.rho[i];
+      P.rho[i] += half * P.drho[i];
+    });
     sys.evaluate_rates();
-    for (int d = 0; d < D; ++d) {
-      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d);
-      const S *x0 = x0_[d].data(), *v0 = v0_[d].data();
-      detail::parallel_for(mov, [=](std::size_t i) {
-        x[i] = x0[i] + dt * V[i];
-        v[i] = v0[i] + dt * a[i];
-      });
-    }
-    {
-      S *rho = sys.rho(), *drho = sys.drho();
-      const S* rho0 = rho0_.data();
-      detail::parallel_for(evo, [=](std::size_t i) { rho[i] = rho0[i] + dt * drho[i]; });
-    }
+    detail::parallel_for(evo, [&](std::size_t i) {
+      if (i >= mov.first && i < mov.second) {
+        for (std::size_t d = 0; d < std::size_t(D); ++d) {
+          P.x[d][i] = x0[d][i] + dt * P.drift[d][i];
+          P.v[d][i] = v0[d][i] + dt * P.a[d][i];
+        }
+      }
+      P.rho[i] = rho0[i] + dt * P.drho[i];
+    });
     return dt;
   }
 

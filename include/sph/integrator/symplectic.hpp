@@ -30,40 +30,34 @@ class Symplectic {
     const auto evo = sys.evolving();
     resize(evo.second);
     const S half = dt / 2;
-    for (int d = 0; d < D; ++d) {
-      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d), *v0 = v0_[d].data();
-      detail::parallel_for(mov, [=](std::size_t i) {
-        v0[i] = v[i];
-        x[i] = x[i] + half * V[i];
-        v[i] = v[i] + half * a[i];
-      });
-    }
-    {
-      S *rho = sys.rho(), *drho = sys.drho(), *rho0 = rho0_.data();
-      detail::parallel_for(evo, [=](std::size_t i) {
-        rho0[i] = rho[i];
-        rho[i] = rho[i] + half * drho[i];
-      });
-    }
+    const auto P = detail::state_pointers(sys);
+    std::array<S*, D> v0;
+    for (int d = 0; d < D; ++d) v0[std::size_t(d)] = v0_[std::size_t(d)].data();
+    S* rho0 = rho0_.data();
+    detail::parallel_for(evo, [&](std::size_t i) {
+      if (i >= mov.first && i < mov.second) {
+        for (std::size_t d = 0; d < std::size_t(D); ++d) {
+          v0[d][i] = P.v[d][i];
+          P.x[d][i] += half * P.drift[d][i];
+          P.v[d][i] += half * P.a[d][i];
+        }
+      }
+      rho0[i] = P.rho[i];
+      P.rho[i] += half * P.drho[i];
+    });
     sys.evaluate_rates();
-    for (int d = 0; d < D; ++d) {
-      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d);
-      const S* v0 = v0_[d].data();
-      detail::parallel_for(mov, [=](std::size_t i) {
-        const S v_half = v[i];
-        const S v_new = v0[i] + dt * a[i];
-        x[i] = x[i] + half * (v_new + V[i] - v_half);
-        v[i] = v_new;
-      });
-    }
-    {
-      S *rho = sys.rho(), *drho = sys.drho();
-      const S* rho0 = rho0_.data();
-      detail::parallel_for(evo, [=](std::size_t i) {
-        const S eps = -drho[i] / rho[i] * dt;
-        rho[i] = rho0[i] * (2 - eps) / (2 + eps);
-      });
-    }
+    detail::parallel_for(evo, [&](std::size_t i) {
+      if (i >= mov.first && i < mov.second) {
+        for (std::size_t d = 0; d < std::size_t(D); ++d) {
+          const S v_half = P.v[d][i];
+          const S v_new = v0[d][i] + dt * P.a[d][i];
+          P.x[d][i] += half * (v_new + P.drift[d][i] - v_half);
+          P.v[d][i] = v_new;
+        }
+      }
+      const S eps = -P.drho[i] / P.rho[i] * dt;
+      P.rho[i] = rho0[i] * (2 - eps) / (2 + eps);
+    });
     return dt;
   }
 

@@ -38,23 +38,23 @@ class Verlet {
     resize(evo.second);
     const S half_dt2 = dt * dt / 2;
     const S vfac = first_order ? dt : 2 * dt;
-    for (int d = 0; d < D; ++d) {
-      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d), *vp = v_prev_[d].data();
-      detail::parallel_for(mov, [=](std::size_t i) {
-        const S vn = v[i];
-        x[i] = x[i] + dt * V[i] + half_dt2 * a[i];
-        v[i] = (first_order ? vn : vp[i]) + vfac * a[i];
-        vp[i] = vn;
-      });
-    }
-    {
-      S *rho = sys.rho(), *drho = sys.drho(), *rp = rho_prev_.data();
-      detail::parallel_for(evo, [=](std::size_t i) {
-        const S rn = rho[i];
-        rho[i] = (first_order ? rn : rp[i]) + vfac * drho[i];
-        rp[i] = rn;
-      });
-    }
+    const auto P = detail::state_pointers(sys);
+    std::array<S*, D> vp;
+    for (int d = 0; d < D; ++d) vp[std::size_t(d)] = v_prev_[std::size_t(d)].data();
+    S* rp = rho_prev_.data();
+    detail::parallel_for(evo, [&](std::size_t i) {
+      if (i >= mov.first && i < mov.second) {
+        for (std::size_t d = 0; d < std::size_t(D); ++d) {
+          const S vn = P.v[d][i];
+          P.x[d][i] += dt * P.drift[d][i] + half_dt2 * P.a[d][i];
+          P.v[d][i] = (first_order ? vn : vp[d][i]) + vfac * P.a[d][i];
+          vp[d][i] = vn;
+        }
+      }
+      const S rn = P.rho[i];
+      P.rho[i] = (first_order ? rn : rp[i]) + vfac * P.drho[i];
+      rp[i] = rn;
+    });
     has_history_ = true;
     ++steps_;
     return dt;

@@ -40,19 +40,25 @@ class CellGrid {
       const S extent = domain.hi[d] - domain.lo[d];
       detail::require(std::isfinite(domain.lo[d]) && std::isfinite(domain.hi[d]) && extent >= 0,
                       axis, extent, "must be finite and >= 0 (hi >= lo)");
-      const double cells = std::floor(double(extent) / double(min_cell_size));
-      detail::require(cells < 1e7, axis, extent, "gives more than 1e7 cells per axis");
+      const double cells_exact = std::floor(double(extent) / double(min_cell_size));
+      detail::require(cells_exact < 1e7, axis, extent, "gives more than 1e7 cells per axis");
+      // Cells are a little longer than the radius: the rounding of cell coordinates and of
+      // (minimum-image) distances is then never enough for a pair closer than the radius, as
+      // computed, to lie two cells apart.
+      const double margin =
+          1.0 + 8.0 * (cells_exact + 1.0) * double(std::numeric_limits<S>::epsilon());
+      const double cells = std::floor(double(extent) / (double(min_cell_size) * margin));
       cells_[d] = std::max(1, int(cells));
       if (domain.periodic[d]) {
         detail::require(cells_[d] >= 3, axis, extent,
-                        "a periodic axis must be at least 3 times the radius long");
+                        "a periodic axis must be more than 3 times the radius long");
       }
       size_[d] = extent > 0 ? extent / S(cells_[d]) : min_cell_size;
       inv_size_[d] = S(1) / size_[d];
-      count_ *= std::size_t(cells_[d]);
+      count_ *= std::size_t(cells_[d]);  // < 2^28 * 1e7: no overflow
+      detail::require(count_ <= std::size_t(1) << 28, "cell count", count_,
+                      "must be <= 2^28: enlarge the radius or shrink the domain");
     }
-    detail::require(count_ <= std::size_t(1) << 28, "cell count", count_,
-                    "must be <= 2^28: enlarge the radius or shrink the domain");
   }
 
   const Domain<S, D>& domain() const { return domain_; }

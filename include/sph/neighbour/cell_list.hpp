@@ -91,7 +91,7 @@ class CellList {
             const std::size_t jb = bins_.begin(first), je = bins_.end(last);
             for (std::size_t ka = bins_.begin(c); ka < bins_.end(c); ++ka) {
               for (std::size_t kb = std::max(jb, ka + 1); kb < je; ++kb) {
-                const Vec<S, D> rij = sorted_[ka] - (sorted_[kb] + shift);
+                const Vec<S, D> rij = (sorted_[ka] - sorted_[kb]) - shift;
                 const S r2 = rij.squaredNorm();
                 if (r2 < r2max) f(bins_.order[ka], bins_.order[kb], rij, r2);
               }
@@ -107,7 +107,7 @@ class CellList {
     grid_.for_each_neighbour_run(
         grid_.coords(x), [&](std::size_t first, std::size_t last, const Vec<S, D>& shift) {
           for (std::size_t k = bins_.begin(first); k < bins_.end(last); ++k) {
-            const Vec<S, D> rij = x - (sorted_[k] + shift);
+            const Vec<S, D> rij = (x - sorted_[k]) - shift;
             const S r2 = rij.squaredNorm();
             if (r2 < r2max) f(k, rij, r2);
           }

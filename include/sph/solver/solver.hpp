@@ -24,6 +24,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include <sph/boundary/concepts.hpp>
 #include <sph/core/error.hpp>
 #include <sph/core/types.hpp>
@@ -533,7 +535,7 @@ class Solver {
       const S r2 = rx * rx + ry * ry + rz * rz;
       const bool in = r2 < r2max;
       const S r = std::sqrt(r2);
-      const S fac = in ? kernel.grad_factor(r) : S(0);
+      const S fac = kernel.grad_factor(r);  // 0 beyond the support: no mask needed
       const S vx = vxi - svx[j], vy = vyi - svy[j];
       const S vz = D == 3 ? vzi - svz[j] : S(0);
       const S vr = vx * rx + vy * ry + vz * rz;
@@ -571,7 +573,7 @@ class Solver {
         dr += dens.rate(DiffusionPair<S>{rhoi, rhoj, D == 3 ? rz : ry, r2, fac});
       }
       if constexpr (uses_xsph && JFluid) {
-        const S w = in ? kernel.w(r) * 2 / (rhoi + rhoj) : S(0);
+        const S w = kernel.w(r) * 2 / (rhoi + rhoj);
         xx -= w * vx;
         xy -= w * vy;
         xz -= w * vz;
@@ -675,7 +677,6 @@ class Solver {
 
   /// Density rate of the boundary particles from their fluid neighbours (v_a = 0).
   void boundary_pass() {
-    const S r2max = radius_ * radius_;
     const S* fx = x_[0].data() + nb_;
     const S* fy = x_[1].data() + nb_;
     const S* fz = x_[D - 1].data() + nb_;
@@ -707,7 +708,7 @@ class Solver {
             const S rx = xi - fx[j], ry = yi - fy[j];
             const S rz = D == 3 ? zi - fz[j] : S(0);
             const S r2 = rx * rx + ry * ry + rz * rz;
-            const S fac = r2 < r2max ? kernel.grad_factor(std::sqrt(r2)) : S(0);
+            const S fac = kernel.grad_factor(std::sqrt(r2));
             const S vz = D == 3 ? fvz[j] : S(0);
             dr -= fac * (fvx[j] * rx + fvy[j] * ry + vz * rz);
           }

@@ -33,8 +33,8 @@ class ArtificialViscosity {
 
   ViscousTerms<S> terms(const PairState<S>& p) const {
     const S mu = h_ * p.vr / (p.r2 + eta2_);
-    const S pi = p.vr < 0 ? -alpha_ * c0_ * mu * 2 / (p.rho_a + p.rho_b) : S(0);
-    return {pi, S(0)};
+    const S pi = -alpha_ * c0_ * mu * 2 / (p.rho_a + p.rho_b);
+    return {p.vr < 0 ? pi : S(0), S(0)};  // computed unconditionally so that loops vectorise
   }
 
  private:

@@ -1,0 +1,490 @@
+#pragma once
+// The MARIN dam break with a box obstacle (Kleefsman et al. 2005; SPHERIC Test 2): scene,
+// probes, outputs and metrics, shared by every composition the executable can run.
+#include <sph/sph.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace dambreak {
+
+using S = float;
+constexpr int D = 3;
+using Vector = sph::Vec<S, D>;
+
+/// Everything a run is configured with (command line or study).
+struct Options {
+  std::string integrator = "symplectic";  // predictor-corrector | verlet | symplectic
+  std::string filter = "none";            // none | mls | delta-sph
+  std::string viscosity = "artificial";   // artificial | laminar+sps
+  std::string kernel = "wendland";        // wendland | cubic
+  int case_number = 0;                    // 0: composition given by name
+  double dx = 0.04;
+  double h_over_dx = 1.3;
+  double t_end = 1.5;
+  long max_steps = 100000000;
+  double courant = 0.2;
+  double alpha = 0.1;
+  double sample_every = 0.002;
+  double vtk_every = 0;
+  int threads = 0;
+  bool progress = true;
+  std::string out = "out/dambreak";
+  std::string measured = SPH_DAMBREAK_DATA "/measured_H2_H4_P1.csv";
+};
+
+/// The result of one run, as run.json reports it.
+struct Metrics {
+  double nrmse_h2 = NAN, nrmse_h4 = NAN, h2_arrival = NAN;
+  double p1_peak = NAN, p1_peak_time = NAN, p1_arrival = NAN;
+  double measured_h2_arrival = NAN, measured_p1_peak = NAN, measured_p1_peak_time = NAN,
+         measured_p1_arrival = NAN;
+};
+
+struct RunResult {
+  std::string composition;
+  std::string status = "completed";
+  std::string diagnosis;
+  double failure_time = NAN;
+  double dx = 0, h = 0, c0 = 0;
+  std::size_t fluid = 0, boundary = 0;
+  long steps = 0;
+  double simulated_time = 0;
+  double wall_seconds = 0;
+  double particle_steps_per_second = 0;
+  double bytes_per_particle = 0;
+  long mls_fallbacks = 0;
+  int threads = 1;
+  Metrics metrics;
+};
+
+// ---- geometry (metres; x along the tank, y across, z up) ----
+inline constexpr double tank_length = 3.22, tank_width = 1.0, tank_height = 1.0;
+inline constexpr double water_x0 = 1.992, water_depth = 0.55;
+inline constexpr double box_x0 = 0.6635, box_x1 = 0.8245, box_y0 = 0.2985, box_y1 = 0.7015,
+                        box_z1 = 0.161;
+inline constexpr double gauge_x[4] = {0.496, 0.992, 1.488, 2.638};
+inline constexpr double sensor_y = 0.4745;
+// P1-P4 on the front face x = 0.8245; P5-P8 on the top face z = 0.161.
+inline constexpr double sensor_pos[8][3] = {
+    {0.8245, sensor_y, 0.021}, {0.8245, sensor_y, 0.061}, {0.8245, sensor_y, 0.101},
+    {0.8245, sensor_y, 0.141}, {0.8035, sensor_y, 0.161}, {0.7635, sensor_y, 0.161},
+    {0.7235, sensor_y, 0.161}, {0.6835, sensor_y, 0.161}};
+inline constexpr double sensor_normal[8][3] = {{1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0},
+                                               {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+inline constexpr double g = 9.81;
+inline constexpr double rho0 = 1000;
+
+/// Fluid and boundary particles of the MARIN scene at spacing dx: the tank's floor and walls
+/// (open top) and the box, each two layers of dynamic boundary particles.
+inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos) {
+  sph::InitialParticles<S, D> init;
+  const sph::Box<S, D> tank{Vector(0, 0, 0), Vector(S(tank_length), S(tank_width), S(tank_height))};
+  const sph::Box<S, D> water{Vector(S(water_x0), 0, 0),
+                             Vector(S(tank_length), S(tank_width), S(water_depth))};
+  const sph::Box<S, D> box{Vector(S(box_x0), S(box_y0), 0), Vector(S(box_x1), S(box_y1), S(box_z1))};
+  init.fluid = sph::fill_box(water, dx);
+  for (const auto& p : init.fluid) {
+    init.fluid_density.push_back(sph::hydrostatic_density(eos, S(g), S(water_depth), p[2]));
+  }
+  init.boundary = sph::tank_walls(tank, dx, 2, true);
+  const auto obstacle = sph::box_obstacle(box, dx, 2, true);
+  init.boundary.insert(init.boundary.end(), obstacle.begin(), obstacle.end());
+  return init;
+}
+
+/// Spacing that gives about `particles` particles in total (fluid + boundary), by bisection.
+inline double dx_for_particles(double particles) {
+  const sph::Tait<S> eos(S(rho0), S(10 * std::sqrt(g * water_depth)));
+  double lo = 0.004, hi = 0.2;
+  for (int it = 0; it < 30; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    const auto init = marin_particles(S(mid), eos);
+    const double n = double(init.fluid.size() + init.boundary.size());
+    (n > particles ? lo : hi) = mid;
+  }
+  return std::sqrt(lo * hi);
+}
+
+// ---- probes ----
+
+/// Water height at (x, y): the lowest z where the kernel-interpolated presence of water or
+/// wall, sum_b (m_b/rho_b) W(x - x_b), drops below 1/2, scanning up from the floor in steps of
+/// dx/4 and interpolating linearly between the two samples around the crossing.
+template <class Solver>
+double water_height(const Solver& s, double x, double y) {
+  const auto& kernel = s.components().kernel;
+  const double dz = double(s.parameters().dx) / 4;
+  auto presence = [&](double z) {
+    double sum = 0;
+    s.for_each_near(Vector(S(x), S(y), S(z)), [&](std::size_t j, const Vector&, S r2) {
+      sum += double(s.mass() / s.density(j) * kernel.w(std::sqrt(r2)));
+    });
+    return sum;
+  };
+  double prev_z = 0, prev = presence(0);
+  if (prev < 0.5) return 0;
+  for (double z = dz; z < tank_height; z += dz) {
+    const double now = presence(z);
+    if (now < 0.5) return prev_z + (prev - 0.5) / (prev - now) * (z - prev_z);
+    prev_z = z;
+    prev = now;
+  }
+  return tank_height;
+}
+
+/// Pressure at a wall sensor: the Shepard-normalised kernel interpolation of the fluid
+/// particles' pressures at the point one smoothing length from the sensor into the fluid,
+/// along the wall's normal (the closest point where the fluid's kernel support is not cut by
+/// the wall); 0 where the point is dry (sum of fluid volumes x W below 0.1).
+template <class Solver>
+double sensor_pressure(const Solver& s, int k) {
+  const auto& kernel = s.components().kernel;
+  const double off = double(s.parameters().h);
+  const Vector p(S(sensor_pos[k][0] + off * sensor_normal[k][0]),
+                 S(sensor_pos[k][1] + off * sensor_normal[k][1]),
+                 S(sensor_pos[k][2] + off * sensor_normal[k][2]));
+  double num = 0, den = 0;
+  s.for_each_near(p, [&](std::size_t j, const Vector&, S r2) {
+    if (!s.is_fluid(j)) return;
+    const double w = double(s.mass() / s.density(j) * kernel.w(std::sqrt(r2)));
+    num += w * double(s.pressure(j));
+    den += w;
+  });
+  return den < 0.1 ? 0.0 : num / den;
+}
+
+// ---- measured data and metrics ----
+
+struct Series {
+  std::vector<double> t;
+  std::vector<std::vector<double>> columns;
+};
+
+inline Series read_measured(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read measured data " + path);
+  Series s;
+  s.columns.resize(3);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream is(line);
+    double t, h2, h4, p1;
+    if (is >> t >> h2 >> h4 >> p1) {
+      s.t.push_back(t);
+      s.columns[0].push_back(h2);
+      s.columns[1].push_back(h4);
+      s.columns[2].push_back(p1);
+    }
+  }
+  return s;
+}
+
+/// Linear interpolation of (t, v) at time x (clamped at the ends).
+inline double interpolate(const std::vector<double>& t, const std::vector<double>& v, double x) {
+  if (t.empty()) return NAN;
+  if (x <= t.front()) return v.front();
+  if (x >= t.back()) return v.back();
+  const auto it = std::upper_bound(t.begin(), t.end(), x);
+  const std::size_t k = std::size_t(it - t.begin());
+  const double f = (x - t[k - 1]) / (t[k] - t[k - 1]);
+  return v[k - 1] + f * (v[k] - v[k - 1]);
+}
+
+inline double first_time_above(const std::vector<double>& t, const std::vector<double>& v,
+                               double level, double t_end) {
+  for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
+    if (v[k] > level) return t[k];
+  }
+  return NAN;
+}
+
+/// Metrics over [0, t_end]; the simulated series is interpolated at the measured instants,
+/// with no time shift (t = 0 is the door release in both).
+inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const Series& meas,
+                               double t_end) {
+  Metrics m;
+  auto nrmse = [&](int sim_col, int meas_col) {
+    double sum = 0;
+    long n = 0;
+    for (std::size_t k = 0; k < meas.t.size() && meas.t[k] <= t_end; ++k) {
+      const double d = interpolate(sim_h.t, sim_h.columns[std::size_t(sim_col)], meas.t[k]) -
+                       meas.columns[std::size_t(meas_col)][k];
+      sum += d * d;
+      ++n;
+    }
+    return n ? std::sqrt(sum / double(n)) / water_depth : NAN;
+  };
+  if (!sim_h.t.empty()) {
+    m.nrmse_h2 = nrmse(1, 0);
+    m.nrmse_h4 = nrmse(3, 1);
+    m.h2_arrival = first_time_above(sim_h.t, sim_h.columns[1], 0.02, t_end);
+  }
+  m.measured_h2_arrival = first_time_above(meas.t, meas.columns[0], 0.02, t_end);
+  auto peak = [&](const std::vector<double>& t, const std::vector<double>& v, double& value,
+                  double& when) {
+    for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
+      if (std::isnan(value) || v[k] > value) {
+        value = v[k];
+        when = t[k];
+      }
+    }
+  };
+  if (!sim_p.t.empty()) {
+    peak(sim_p.t, sim_p.columns[0], m.p1_peak, m.p1_peak_time);
+    m.p1_arrival = first_time_above(sim_p.t, sim_p.columns[0], 1000, t_end);
+  }
+  peak(meas.t, meas.columns[2], m.measured_p1_peak, m.measured_p1_peak_time);
+  m.measured_p1_arrival = first_time_above(meas.t, meas.columns[2], 1000, t_end);
+  return m;
+}
+
+inline std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os << std::setprecision(9) << v;
+  return os.str();
+}
+
+inline std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+inline void write_run_json(const std::filesystem::path& path, const Options& o,
+                           const RunResult& r) {
+  std::ofstream out(path);
+  const auto& m = r.metrics;
+  out << "{\n"
+      << "  \"composition\": {\"case\": " << o.case_number << ", \"integrator\": "
+      << json_string(o.integrator) << ", \"filter\": " << json_string(o.filter)
+      << ", \"viscosity\": " << json_string(o.viscosity) << ", \"kernel\": "
+      << json_string(o.kernel) << ", \"xsph\": 0.5, \"boundary\": \"dynamic\", \"scalar\": \"float\"},\n"
+      << "  \"dx\": " << json_number(r.dx) << ",\n  \"h\": " << json_number(r.h)
+      << ",\n  \"c0\": " << json_number(r.c0) << ",\n  \"courant\": " << json_number(o.courant)
+      << ",\n  \"particles\": {\"fluid\": " << r.fluid << ", \"boundary\": " << r.boundary
+      << ", \"total\": " << r.fluid + r.boundary << "},\n  \"t_end\": " << json_number(o.t_end)
+      << ",\n  \"simulated_time\": " << json_number(r.simulated_time)
+      << ",\n  \"steps\": " << r.steps << ",\n  \"wall_seconds\": " << json_number(r.wall_seconds)
+      << ",\n  \"particle_steps_per_second\": " << json_number(r.particle_steps_per_second)
+      << ",\n  \"bytes_per_particle\": " << json_number(r.bytes_per_particle)
+      << ",\n  \"mls_fallbacks\": " << r.mls_fallbacks << ",\n  \"threads\": " << r.threads
+      << ",\n  \"status\": " << json_string(r.status) << ",\n  \"diagnosis\": "
+      << (r.diagnosis.empty() ? "null" : json_string(r.diagnosis))
+      << ",\n  \"failure_time\": " << json_number(r.failure_time) << ",\n  \"metrics\": {"
+      << "\"alignment\": \"no time shift; t = 0 is the door release; simulated series "
+         "interpolated linearly at the measured instants\", "
+      << "\"nrmse_h2\": " << json_number(m.nrmse_h2) << ", \"nrmse_h4\": "
+      << json_number(m.nrmse_h4) << ", \"h2_first_above_2cm\": " << json_number(m.h2_arrival)
+      << ", \"measured_h2_first_above_2cm\": " << json_number(m.measured_h2_arrival)
+      << ", \"p1_peak\": " << json_number(m.p1_peak) << ", \"p1_peak_time\": "
+      << json_number(m.p1_peak_time) << ", \"p1_first_above_1kPa\": "
+      << json_number(m.p1_arrival) << ", \"measured_p1_peak\": "
+      << json_number(m.measured_p1_peak) << ", \"measured_p1_peak_time\": "
+      << json_number(m.measured_p1_peak_time) << ", \"measured_p1_first_above_1kPa\": "
+      << json_number(m.measured_p1_arrival) << "}\n}\n";
+}
+
+inline std::string format_duration(double seconds) {
+  const long s = long(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+/// Runs the scene with a composed solver type; writes gauges.csv, pressure.csv, run.json
+/// and, with vtk_every > 0, particles_*.vtu indexed by particles.pvd into o.out.
+template <class Solver, class MakeComponents>
+RunResult run_scene(const Options& o, MakeComponents&& make_components) {
+  namespace fs = std::filesystem;
+  fs::create_directories(o.out);
+  const S dx = S(o.dx), h = S(o.h_over_dx * o.dx);
+  const S c0 = S(10 * std::sqrt(g * water_depth));
+  const sph::Tait<S> eos(S(rho0), c0);
+  const auto init = marin_particles(dx, eos);
+  sph::SolverParameters<S, D> par;
+  par.dx = dx;
+  par.h = h;
+  par.rho0 = S(rho0);
+  par.c0 = c0;
+  par.gravity = Vector(0, 0, S(-g));
+  par.courant = S(o.courant);
+  const S margin = S(4) * h;
+  par.domain.lo = Vector(-margin, -margin, -margin);
+  par.domain.hi = Vector(S(tank_length) + margin, S(tank_width) + margin, S(1.6));
+  Solver solver(make_components(h, dx, c0, eos), par, init);
+
+  RunResult r;
+  r.dx = o.dx;
+  r.h = double(h);
+  r.c0 = double(c0);
+  r.fluid = solver.fluid_count();
+  r.boundary = solver.boundary_count();
+  r.threads = o.threads;
+
+  std::ofstream gauges(fs::path(o.out) / "gauges.csv");
+  std::ofstream pressure(fs::path(o.out) / "pressure.csv");
+  gauges << "t,H1,H2,H3,H4\n";
+  pressure << "t,P1,P2,P3,P4,P5,P6,P7,P8\n";
+  Series sim_h, sim_p;
+  sim_h.columns.resize(4);
+  sim_p.columns.resize(8);
+  sph::PvdWriter pvd(fs::path(o.out) / "particles.pvd");
+  double next_sample = 0, next_vtk = 0;
+  int vtk_index = 0;
+
+  auto sample = [&](const Solver& s) {
+    const double t = s.time();
+    gauges << t;
+    sim_h.t.push_back(t);
+    for (int k = 0; k < 4; ++k) {
+      const double hgt = water_height(s, gauge_x[k], 0.5);
+      gauges << ',' << hgt;
+      sim_h.columns[std::size_t(k)].push_back(hgt);
+    }
+    gauges << '\n';
+    pressure << t;
+    sim_p.t.push_back(t);
+    for (int k = 0; k < 8; ++k) {
+      const double pk = sensor_pressure(s, k);
+      pressure << ',' << pk;
+      sim_p.columns[std::size_t(k)].push_back(pk);
+    }
+    pressure << '\n';
+  };
+  auto write_vtk = [&](const Solver& s) {
+    std::vector<float> pos, vel, rho, p, kind;
+    pos.reserve(3 * s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const auto x = s.position(i), v = s.velocity(i);
+      for (int d = 0; d < 3; ++d) {
+        pos.push_back(float(x[d]));
+        vel.push_back(float(v[d]));
+      }
+      rho.push_back(float(s.density(i)));
+      p.push_back(float(s.pressure(i)));
+      kind.push_back(s.is_fluid(i) ? 0.0f : 1.0f);
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "particles_%05d.vtu", vtk_index++);
+    sph::write_vtu(fs::path(o.out) / name, pos,
+                   {{"velocity", 3, vel}, {"density", 1, rho}, {"pressure", 1, p},
+                    {"kind", 1, kind}});
+    pvd.add(s.time(), name);
+  };
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_print = t0;
+  auto observe = [&](const Solver& s) {
+    if (s.time() >= next_sample) {
+      sample(s);
+      next_sample += o.sample_every;
+    }
+    if (o.vtk_every > 0 && s.time() >= next_vtk) {
+      write_vtk(s);
+      next_vtk += o.vtk_every;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (o.progress && now - last_print > std::chrono::milliseconds(500)) {
+      last_print = now;
+      const double wall = std::chrono::duration<double>(now - t0).count();
+      const double rate = double(s.counters().steps) * double(s.size()) / wall;
+      const double eta = wall * (o.t_end - s.time()) / std::max(s.time(), 1e-9);
+      std::fprintf(stderr, "\r  t = %.3f / %.3f s   steps %ld   %.3g particle-steps/s   left %s ",
+                   s.time(), o.t_end, s.counters().steps, rate, format_duration(eta).c_str());
+      std::fflush(stderr);
+    }
+  };
+  observe(solver);
+  const auto fail = solver.run_until(o.t_end, o.max_steps, observe);
+  sample(solver);
+  if (o.vtk_every > 0) write_vtk(solver);
+  if (o.progress) std::fprintf(stderr, "\n");
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.steps = solver.counters().steps;
+  r.simulated_time = solver.time();
+  r.particle_steps_per_second = double(r.steps) * double(solver.size()) / r.wall_seconds;
+  r.bytes_per_particle = solver.bytes_per_particle();
+  r.mls_fallbacks = solver.counters().mls_fallbacks;
+  if (fail) {
+    r.status = "unstable";
+    r.diagnosis = fail->message();
+    r.failure_time = fail->time;
+  }
+  gauges.flush();
+  pressure.flush();
+  try {
+    r.metrics = compute_metrics(sim_h, sim_p, read_measured(o.measured), o.t_end);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warning: %s; metrics not computed\n", e.what());
+  }
+  write_run_json(fs::path(o.out) / "run.json", o, r);
+  return r;
+}
+
+// One function per integrator, each in its own translation unit so they compile in parallel.
+RunResult run_predictor_corrector(const Options& o);
+RunResult run_verlet(const Options& o);
+RunResult run_symplectic(const Options& o);
+
+/// Dispatches the run-time choice of filter, viscosity and kernel to a compile-time
+/// composition for integrator I.
+template <template <class, int> class I, class Integrator>
+RunResult run_with_integrator(const Options& o, Integrator integrator) {
+  auto with_kernel = [&]<class K>(K*) -> RunResult {
+    auto with_visc = [&]<class V>(V*) -> RunResult {
+      auto with_filter = [&]<class F>(F*) -> RunResult {
+        using Solver = sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, sph::DynamicBoundary<S>,
+                                   sph::Xsph<S>>;
+        return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
+          V visc = [&] {
+            if constexpr (V::uses_sps) {
+              return V(S(1e-6), h, dx);
+            } else {
+              return V(S(o.alpha), h, c0);
+            }
+          }();
+          F filter = [&] {
+            if constexpr (F::diffuses) {
+              return F(S(0.1), h, c0, S(rho0), S(g));
+            } else if constexpr (F::reinitialises) {
+              return F(30);
+            } else {
+              return F{};
+            }
+          }();
+          return typename Solver::ComponentsType{K(h),       eos,
+                                                 visc,       filter,
+                                                 integrator, sph::DynamicBoundary<S>(S(rho0)),
+                                                 sph::Xsph<S>(S(0.5))};
+        });
+      };
+      if (o.filter == "mls") return with_filter(static_cast<sph::MlsFilter*>(nullptr));
+      if (o.filter == "delta-sph") return with_filter(static_cast<sph::DeltaSph<S>*>(nullptr));
+      return with_filter(static_cast<sph::NoDensityTreatment*>(nullptr));
+    };
+    if (o.viscosity == "laminar+sps") {
+      return with_visc(static_cast<sph::LaminarSpsViscosity<S>*>(nullptr));
+    }
+    return with_visc(static_cast<sph::ArtificialViscosity<S>*>(nullptr));
+  };
+  if (o.kernel == "cubic") return with_kernel(static_cast<sph::CubicSpline<S, D>*>(nullptr));
+  return with_kernel(static_cast<sph::WendlandC2<S, D>*>(nullptr));
+}
+
+}  // namespace dambreak

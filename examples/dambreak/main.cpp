@@ -1,0 +1,274 @@
+// sph-dambreak: the MARIN 3D dam break with a box obstacle (Kleefsman et al. 2005), in any
+// of the seed paper's 12 compositions or another one by name, and the study over all of them.
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "dambreak.hpp"
+
+namespace {
+
+using dambreak::Options;
+using dambreak::RunResult;
+
+constexpr const char* usage = R"(usage: sph-dambreak [options]
+       sph-dambreak study [options] [--dx-list A,B,...]
+
+MARIN dam break with a box obstacle (Kleefsman et al. 2005), weakly compressible SPH.
+
+Options (default in brackets):
+  --case N            seed paper's case, 1..12: 1-4 predictor-corrector, 5-8 Verlet,
+                      9-12 symplectic; in each group (no filter, artificial),
+                      (no filter, laminar+sps), (MLS, artificial), (MLS, laminar+sps)
+  --integrator NAME   predictor-corrector | verlet | symplectic  [symplectic]
+  --filter NAME       none | mls | delta-sph                     [none]
+  --viscosity NAME    artificial | laminar+sps                   [artificial]
+  --kernel NAME       wendland | cubic                           [wendland]
+  --dx M              particle spacing in metres, in [0.005, 0.2] [0.04]
+  --particles N       approximate total particles (sets dx), in [1000, 5e7]
+  --t-end S           physical time to simulate, in (0, 20]      [1.5]
+  --max-steps N       stop after N steps, >= 1                   [unlimited]
+  --courant C         Courant number, in (0, 1]                  [0.2]
+  --alpha A           artificial viscosity alpha, in [0, 10]     [0.1]
+  --out DIR           output folder                              [out/dambreak]
+  --threads N         OpenMP threads, >= 1                       [all cores]
+  --vtk-every S       seconds between particle snapshots; 0 = none [0]
+  --sample-every S    seconds between gauge samples, in (0, 0.01] [0.002]
+  --measured FILE     measured H2, H4, P1 (CSV)                  [bundled]
+  --no-progress       no progress line
+  --version           print the library version
+  --help              this text
+Study options:
+  --dx-list A,B,...   spacings to run every case at              [0.04]
+  --with-delta        also run the delta-SPH variant of each (integrator, viscosity)
+Outputs: gauges.csv, pressure.csv, run.json (and particles_*.vtu, particles.pvd).
+Exit status: 0 completed, 2 bad option, 3 the run was unstable (see run.json).
+)";
+
+[[noreturn]] void bad(const std::string& option, const std::string& value,
+                      const std::string& allowed) {
+  std::cerr << "sph-dambreak: invalid " << option << " '" << value << "': " << allowed
+            << "\n(see --help)\n";
+  std::exit(2);
+}
+
+double number(const std::string& option, const std::string& value, double lo, double hi,
+              bool open_lo, const std::string& allowed) {
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || !std::isfinite(v) || v > hi || v < lo || (open_lo && v == lo)) {
+    bad(option, value, allowed);
+  }
+  return v;
+}
+
+void apply_case(Options& o, int n) {
+  static const char* integrators[3] = {"predictor-corrector", "verlet", "symplectic"};
+  const int k = (n - 1) % 4;
+  o.case_number = n;
+  o.integrator = integrators[(n - 1) / 4];
+  o.filter = k >= 2 ? "mls" : "none";
+  o.viscosity = k % 2 == 1 ? "laminar+sps" : "artificial";
+}
+
+std::string composition_name(const Options& o) {
+  return o.integrator + " + " + o.filter + " + " + o.viscosity;
+}
+
+RunResult run(const Options& o) {
+  if (o.integrator == "predictor-corrector") return dambreak::run_predictor_corrector(o);
+  if (o.integrator == "verlet") return dambreak::run_verlet(o);
+  return dambreak::run_symplectic(o);
+}
+
+void print_result(const Options& o, const RunResult& r) {
+  const auto& m = r.metrics;
+  std::cout << composition_name(o) << ": " << r.status << " after " << r.simulated_time
+            << " s, " << r.steps << " steps, " << r.fluid << " fluid + " << r.boundary
+            << " boundary particles, wall " << r.wall_seconds << " s, "
+            << r.particle_steps_per_second << " particle-steps/s\n";
+  if (!r.diagnosis.empty()) std::cout << "  diagnosis: " << r.diagnosis << "\n";
+  std::cout << "  NRMSE H2 " << m.nrmse_h2 << ", H4 " << m.nrmse_h4 << "; H2 > 2 cm at "
+            << m.h2_arrival << " s (measured " << m.measured_h2_arrival << "); P1 peak "
+            << m.p1_peak << " Pa at " << m.p1_peak_time << " s (measured " << m.measured_p1_peak
+            << " at " << m.measured_p1_peak_time << "), > 1 kPa at " << m.p1_arrival
+            << " s (measured " << m.measured_p1_arrival << ")\n"
+            << "  outputs in " << o.out << "\n";
+}
+
+int study(Options base, const std::vector<double>& dxs, bool with_delta) {
+  namespace fs = std::filesystem;
+  const std::string root = base.out;
+  fs::create_directories(root);
+  std::ofstream csv(fs::path(root) / "study.csv");
+  std::ofstream md(fs::path(root) / "study.md");
+  csv << "case,integrator,filter,viscosity,dx,particles,status,failure_time,wall_seconds,"
+         "particle_steps_per_second,nrmse_h2,nrmse_h4,h2_arrival,p1_peak,p1_peak_time,"
+         "p1_arrival,out\n";
+  md << "| case | composition | dx | particles | status (t fail) | wall s | particle-steps/s | "
+        "NRMSE H2 | NRMSE H4 | H2>2cm s | P1 peak Pa | P1 peak s | P1>1kPa s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (double dx : dxs) {
+    std::vector<Options> runs;
+    for (int n = 1; n <= 12; ++n) {
+      Options o = base;
+      apply_case(o, n);
+      runs.push_back(o);
+    }
+    if (with_delta) {
+      for (const char* integ : {"predictor-corrector", "verlet", "symplectic"}) {
+        for (const char* visc : {"artificial", "laminar+sps"}) {
+          Options o = base;
+          o.case_number = 0;
+          o.integrator = integ;
+          o.filter = "delta-sph";
+          o.viscosity = visc;
+          runs.push_back(o);
+        }
+      }
+    }
+    for (auto& o : runs) {
+      o.dx = dx;
+      std::ostringstream dir;
+      dir << root << "/dx" << dx << "/" << (o.case_number ? "case" + std::to_string(o.case_number)
+                                                          : o.integrator + "_" + o.filter + "_" +
+                                                                (o.viscosity == "artificial" ? "art" : "sps"));
+      o.out = dir.str();
+      std::cerr << "[study] dx = " << dx << ": " << composition_name(o) << "\n";
+      const RunResult r = run(o);
+      print_result(o, r);
+      const auto& m = r.metrics;
+      auto num = [](double v) { return dambreak::json_number(v); };
+      csv << o.case_number << ',' << o.integrator << ',' << o.filter << ',' << o.viscosity << ','
+          << dx << ',' << r.fluid + r.boundary << ',' << r.status << ',' << num(r.failure_time)
+          << ',' << r.wall_seconds << ',' << r.particle_steps_per_second << ','
+          << num(m.nrmse_h2) << ',' << num(m.nrmse_h4) << ',' << num(m.h2_arrival) << ','
+          << num(m.p1_peak) << ',' << num(m.p1_peak_time) << ',' << num(m.p1_arrival) << ','
+          << o.out << '\n';
+      csv.flush();
+      std::ostringstream status;
+      status << r.status;
+      if (r.status != "completed") status << " (" << r.failure_time << " s)";
+      md << "| " << (o.case_number ? std::to_string(o.case_number) : "-") << " | "
+         << composition_name(o) << " | " << dx << " | " << r.fluid + r.boundary << " | "
+         << status.str() << " | " << std::setprecision(4) << r.wall_seconds << " | "
+         << std::setprecision(3) << r.particle_steps_per_second << " | " << num(m.nrmse_h2)
+         << " | " << num(m.nrmse_h4) << " | " << num(m.h2_arrival) << " | " << num(m.p1_peak)
+         << " | " << num(m.p1_peak_time) << " | " << num(m.p1_arrival) << " |\n";
+      md.flush();
+    }
+  }
+  std::cout << "study written to " << root << "/study.csv and study.md\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  bool is_study = false, with_delta = false;
+  std::vector<double> dxs{0.04};
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::size_t k = 0;
+  if (!args.empty() && args[0] == "study") {
+    is_study = true;
+    o.out = "out/study";
+    o.t_end = 6;
+    k = 1;
+  }
+  auto value = [&](const std::string& opt) -> std::string {
+    if (k + 1 >= args.size()) bad(opt, "", "needs a value");
+    return args[++k];
+  };
+  auto choice = [&](const std::string& opt, const std::string& v,
+                    std::initializer_list<const char*> allowed) {
+    std::string list;
+    for (const char* a : allowed) {
+      if (v == a) return v;
+      list += std::string(list.empty() ? "" : " | ") + a;
+    }
+    bad(opt, v, "must be one of " + list);
+  };
+  for (; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    if (a == "--help" || a == "-h") {
+      std::cout << usage;
+      return 0;
+    } else if (a == "--version") {
+      std::cout << "sph-dambreak (sph " << sph::version_string << ")\n";
+      return 0;
+    } else if (a == "--case") {
+      const std::string v = value(a);
+      apply_case(o, int(number(a, v, 1, 12, false, "must be an integer in 1..12")));
+      if (std::to_string(o.case_number) != v) bad(a, v, "must be an integer in 1..12");
+    } else if (a == "--integrator") {
+      o.integrator = choice(a, value(a), {"predictor-corrector", "verlet", "symplectic"});
+      o.case_number = 0;
+    } else if (a == "--filter") {
+      o.filter = choice(a, value(a), {"none", "mls", "delta-sph"});
+      o.case_number = 0;
+    } else if (a == "--viscosity") {
+      o.viscosity = choice(a, value(a), {"artificial", "laminar+sps"});
+      o.case_number = 0;
+    } else if (a == "--kernel") {
+      o.kernel = choice(a, value(a), {"wendland", "cubic"});
+    } else if (a == "--dx") {
+      o.dx = number(a, value(a), 0.005, 0.2, false, "must be a number of metres in [0.005, 0.2]");
+    } else if (a == "--particles") {
+      o.dx = dambreak::dx_for_particles(
+          number(a, value(a), 1000, 5e7, false, "must be a number in [1000, 5e7]"));
+    } else if (a == "--t-end") {
+      o.t_end = number(a, value(a), 0, 20, true, "must be a number of seconds in (0, 20]");
+    } else if (a == "--max-steps") {
+      o.max_steps = long(number(a, value(a), 1, 1e12, false, "must be an integer >= 1"));
+    } else if (a == "--courant") {
+      o.courant = number(a, value(a), 0, 1, true, "must be a number in (0, 1]");
+    } else if (a == "--alpha") {
+      o.alpha = number(a, value(a), 0, 10, false, "must be a number in [0, 10]");
+    } else if (a == "--out") {
+      o.out = value(a);
+    } else if (a == "--threads") {
+      o.threads = int(number(a, value(a), 1, 1024, false, "must be an integer in [1, 1024]"));
+    } else if (a == "--vtk-every") {
+      o.vtk_every = number(a, value(a), 0, 20, false, "must be a number of seconds in [0, 20]");
+    } else if (a == "--sample-every") {
+      o.sample_every = number(a, value(a), 0, 0.01, true, "must be a number of seconds in (0, 0.01]");
+    } else if (a == "--measured") {
+      o.measured = value(a);
+    } else if (a == "--no-progress") {
+      o.progress = false;
+    } else if (is_study && a == "--dx-list") {
+      dxs.clear();
+      std::string list = value(a), item;
+      std::istringstream is(list);
+      while (std::getline(is, item, ',')) {
+        dxs.push_back(number(a, item, 0.005, 0.2, false, "must be spacings in [0.005, 0.2]"));
+      }
+      if (dxs.empty()) bad(a, list, "must list at least one spacing");
+    } else if (is_study && a == "--with-delta") {
+      with_delta = true;
+    } else {
+      bad("option", a, "unknown option");
+    }
+  }
+#ifdef _OPENMP
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  o.threads = omp_get_max_threads();
+#else
+  o.threads = 1;
+#endif
+  try {
+    if (is_study) return study(o, dxs, with_delta);
+    const RunResult r = run(o);
+    print_result(o, r);
+    return r.status == "completed" ? 0 : 3;
+  } catch (const std::exception& e) {
+    std::cerr << "sph-dambreak: " << e.what() << "\n";
+    return 2;
+  }
+}

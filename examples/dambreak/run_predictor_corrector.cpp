@@ -1,0 +1,8 @@
+// Compositions with the predictor-corrector integrator.
+#include "dambreak.hpp"
+
+namespace dambreak {
+RunResult run_predictor_corrector(const Options& o) {
+  return run_with_integrator<sph::PredictorCorrector>(o, sph::PredictorCorrector<S, D>{});
+}
+}  // namespace dambreak

@@ -1,0 +1,8 @@
+// Compositions with the symplectic integrator.
+#include "dambreak.hpp"
+
+namespace dambreak {
+RunResult run_symplectic(const Options& o) {
+  return run_with_integrator<sph::Symplectic>(o, sph::Symplectic<S, D>{});
+}
+}  // namespace dambreak

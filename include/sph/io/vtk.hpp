@@ -1,0 +1,90 @@
+#pragma once
+/// Particle output for ParaView: one VTK XML UnstructuredGrid (.vtu) file per snapshot, with
+/// raw appended binary data, and a .pvd collection that indexes the snapshots by time.
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <sph/core/error.hpp>
+
+namespace sph {
+
+/// A named point field: `components` values per particle (1 scalar, 3 vector), float32.
+struct VtkField {
+  std::string name;
+  int components = 1;
+  std::vector<float> values;
+};
+
+/// Writes particles (positions as 3 components per particle) and fields to path.
+inline void write_vtu(const std::filesystem::path& path, const std::vector<float>& positions,
+                      const std::vector<VtkField>& fields) {
+  const std::size_t n = positions.size() / 3;
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error("sph: cannot write VTK file " + path.string());
+  std::vector<std::pair<const void*, std::uint64_t>> blocks;
+  std::vector<std::int32_t> connectivity(n), offsets(n);
+  std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
+  for (std::size_t i = 0; i < n; ++i) {
+    connectivity[i] = std::int32_t(i);
+    offsets[i] = std::int32_t(i + 1);
+  }
+  std::uint64_t offset = 0;
+  auto array = [&](const std::string& type, const std::string& name, int comps, const void* data,
+                   std::uint64_t bytes) {
+    out << "        <DataArray type=\"" << type << "\" Name=\"" << name
+        << "\" NumberOfComponents=\"" << comps << "\" format=\"appended\" offset=\"" << offset
+        << "\"/>\n";
+    blocks.emplace_back(data, bytes);
+    offset += bytes + sizeof(std::uint64_t);
+  };
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+         "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n"
+      << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
+      << "      <PointData>\n";
+  for (const auto& f : fields) {
+    detail::require(f.values.size() == n * std::size_t(f.components), "VTK field " + f.name,
+                    f.values.size(), "must hold components x particle count values");
+    array("Float32", f.name, f.components, f.values.data(), f.values.size() * sizeof(float));
+  }
+  out << "      </PointData>\n      <Points>\n";
+  array("Float32", "Points", 3, positions.data(), positions.size() * sizeof(float));
+  out << "      </Points>\n      <Cells>\n";
+  array("Int32", "connectivity", 1, connectivity.data(), n * sizeof(std::int32_t));
+  array("Int32", "offsets", 1, offsets.data(), n * sizeof(std::int32_t));
+  array("UInt8", "types", 1, types.data(), n * sizeof(std::uint8_t));
+  out << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n_";
+  for (const auto& [data, bytes] : blocks) {
+    out.write(reinterpret_cast<const char*>(&bytes), sizeof(bytes));
+    out.write(static_cast<const char*>(data), std::streamsize(bytes));
+  }
+  out << "\n  </AppendedData>\n</VTKFile>\n";
+  if (!out) throw std::runtime_error("sph: error writing VTK file " + path.string());
+}
+
+/// Keeps a .pvd collection up to date: every add() rewrites the index, so a run stopped at any
+/// point leaves a collection of the snapshots written so far.
+class PvdWriter {
+ public:
+  explicit PvdWriter(std::filesystem::path path) : path_(std::move(path)) {}
+
+  void add(double time, const std::string& file) {
+    entries_.emplace_back(time, file);
+    std::ofstream out(path_);
+    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
+           "  <Collection>\n";
+    for (const auto& [t, f] : entries_) {
+      out << "    <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << f << "\"/>\n";
+    }
+    out << "  </Collection>\n</VTKFile>\n";
+  }
+
+ private:
+  std::filesystem::path path_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+}  // namespace sph

@@ -1,0 +1,386 @@
+/// 2D validation of the whole solver against analytic solutions and experiment (docs/validation.md,
+/// "2D validation"):
+///   1. a water column at rest in a closed tank: hydrostatic pressure, exact mass, no leakage;
+///   2. Poiseuille flow between no-slip plates (Morris, Fox & Zhu 1997): the series solution;
+///   3. the collapse of a water column (Martin & Moyce 1952): the surge-front position.
+/// Tolerances come from the physics or the validation issue, never from this code's output.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sph/sph.hpp>
+
+#ifndef SPH_SHARED_DATA_DIR
+#error "SPH_SHARED_DATA_DIR must name the directory of the validation data (examples/data)"
+#endif
+
+namespace {
+
+using S = double;
+constexpr int D = 2;
+using V2 = sph::Vec<S, D>;
+using Kernel = sph::WendlandC2<S, D>;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Fails the test case with the diagnosis when the stability monitor fired.
+void require_stable(const std::optional<sph::Diagnosis>& fail) {
+  if (fail) FAIL("solver failed: " << fail->message());
+}
+
+// ------------------------------------------------------------------------------------------
+// 1. Hydrostatic tank
+// ------------------------------------------------------------------------------------------
+
+TEST_CASE("validation 2D: hydrostatic tank settles to p = rho g d, conserves mass, keeps its water") {
+  const auto t0 = std::chrono::steady_clock::now();
+  const S g = 9.81, rho0 = 1000, H = 0.3, W = 0.4, dx = 0.01, h = 1.3 * dx;
+  const S c0 = 10 * std::sqrt(g * H);  // Mach ~ 0.1 for the fastest (free-fall) speeds
+  const sph::Box<S, D> tank{{0, 0}, {W, 0.45}};  // interior of the tank, open top
+  const sph::Box<S, D> water{{0, 0}, {W, H}};
+  sph::Tait<S> eos(rho0, c0);
+  sph::InitialParticles<S, D> init;
+  init.fluid = sph::fill_box(water, dx);
+  init.boundary = sph::tank_walls(tank, dx, 3, true);
+  for (const auto& p : init.fluid) init.fluid_density.push_back(sph::hydrostatic_density(eos, g, H, p[1]));
+
+  sph::SolverParameters<S, D> par;
+  par.dx = dx;
+  par.h = h;
+  par.rho0 = rho0;
+  par.c0 = c0;
+  par.gravity = {0, -g};
+  par.domain.lo = {-0.1, -0.1};
+  par.domain.hi = {W + 0.1, 0.6};
+  // Symplectic + artificial viscosity alpha = 0.1 (the seed paper's value), dynamic boundaries.
+  using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::ArtificialViscosity<S>,
+                          sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
+  Sol solver({Kernel(h), eos, sph::ArtificialViscosity<S>(0.1, h, c0), {}, {},
+              sph::DynamicBoundary<S>(rho0)},
+             par, init);
+  const std::size_t nf0 = solver.fluid_count();
+  const S m0 = solver.mass();
+  REQUIRE(nf0 == init.fluid.size());
+
+  // The walls start at the hydrostatic density of their depth too (p = 0 above the water), as
+  // SPHysics does, so that the start is close to equilibrium. InitialParticles has no boundary
+  // densities, so they are written through the integrator's view of the state (rho()).
+  for (std::size_t i = 0; i < solver.boundary_count(); ++i) {
+    solver.rho()[i] = sph::hydrostatic_density(eos, g, H, std::min(solver.position(i)[1], H));
+  }
+
+  // Free surface: the mean height of the top layer of particles plus dx/2 (each particle stands
+  // for a dx x dx cell; at t = 0 this gives exactly H). Pressure at a depth fraction f: the mean
+  // EOS pressure of the particles in a band of half width dx around the height surface - f H,
+  // against rho0 g d at the band's mean depth d below the surface.
+  const auto [fb, fe] = solver.fluid_range();
+  auto surface_of = [&](const Sol& s) {
+    S top = -1;
+    for (std::size_t i = fb; i < fe; ++i) top = std::max(top, s.position(i)[1]);
+    S sum = 0;
+    int n = 0;
+    for (std::size_t i = fb; i < fe; ++i) {
+      const S y = s.position(i)[1];
+      if (y > top - dx / 2) {
+        sum += y;
+        ++n;
+      }
+    }
+    return sum / n + dx / 2;
+  };
+  auto band = [&](const Sol& s, S fraction) {
+    const S surface = surface_of(s);
+    const S yc = surface - fraction * H;
+    S psum = 0, ysum = 0;
+    int n = 0;
+    for (std::size_t i = fb; i < fe; ++i) {
+      const S y = s.position(i)[1];
+      if (std::abs(y - yc) < dx) {
+        psum += s.pressure(i);
+        ysum += y;
+        ++n;
+      }
+    }
+    return std::pair{psum / n, rho0 * g * (surface - ysum / n)};
+  };
+
+  // 1 s, about 14 periods of the vertical acoustic mode (4 H / c0 = 0.07 s). With alpha = 0.1
+  // that mode hardly decays (viscous decay rate ~ alpha h c0 / 8 (pi / 2H)^2 ~ 0.1 / s), so the
+  // column never comes to rest: the pressure at mid depth rings by a few percent. The settled
+  // (equilibrium) pressure is the time mean of a linear oscillation: it is averaged over every
+  // step of the second half, t in [0.5, 1] s (7 acoustic periods).
+  const double t_end = 1.0, t_avg = 0.5;
+  double p_sum = 0, ref_sum = 0;
+  long samples = 0;
+  require_stable(solver.run_until(t_end, 200000, [&](const Sol& s) {
+    if (s.time() < t_avg) return;
+    const auto [p, ref] = band(s, 0.5);
+    p_sum += p;
+    ref_sum += ref;
+    ++samples;
+  }));
+  REQUIRE(samples > 0);
+
+  // Mass: the particle count and the particle mass are what carries it; both unchanged, and
+  // every fluid particle still finite and inside the interior of the tank (no leak through a wall).
+  CHECK(solver.fluid_count() == nf0);
+  CHECK(solver.mass() == m0);
+  std::size_t inside = 0;
+  S vmax = 0;
+  for (std::size_t i = fb; i < fe; ++i) {
+    const V2 x = solver.position(i);
+    if (x.allFinite() && x[0] > tank.lo[0] && x[0] < tank.hi[0] && x[1] > tank.lo[1] &&
+        x[1] < tank.hi[1]) {
+      ++inside;
+    }
+    vmax = std::max(vmax, solver.velocity(i).norm());
+  }
+  CHECK(inside == nf0);
+
+  for (const S f : {0.25, 0.5, 0.75}) {
+    const auto [p, ref] = band(solver, f);
+    MESSAGE("t = 1 s, depth fraction " << f << ": p = " << p << " Pa, rho0 g d = " << ref
+                                        << " Pa, error " << 100 * (p - ref) / ref << " %");
+  }
+  const S p_mid = p_sum / samples, ref_mid = ref_sum / samples;
+  MESSAGE("hydrostatic tank: " << solver.counters().steps << " steps, surface "
+                               << surface_of(solver) << " m (H = " << H << "), |v|max = " << vmax
+                               << " m/s; mid depth, mean over t in [0.5, 1] s: p = " << p_mid
+                               << " Pa, rho0 g d = " << ref_mid << " Pa, error "
+                               << 100 * (p_mid - ref_mid) / ref_mid << " %; wall "
+                               << seconds_since(t0) << " s");
+  // 3 %: the target of the validation issue.
+  CHECK(std::abs(p_mid - ref_mid) <= 0.03 * ref_mid);
+}
+
+// ------------------------------------------------------------------------------------------
+// 2. Poiseuille flow
+// ------------------------------------------------------------------------------------------
+
+/// Morris, Fox & Zhu (1997), Eq. (21), with the sign of the series fixed so that v(y, 0) = 0:
+/// v(y, t) = F y (L - y) / (2 nu)
+///           - sum_n 4 F L^2 / (nu pi^3 (2n+1)^3) sin(pi y (2n+1) / L) exp(-(2n+1)^2 pi^2 nu t / L^2).
+S poiseuille_series(S y, S t, S F, S L, S nu) {
+  constexpr S pi = std::numbers::pi_v<S>;
+  S v = F * y * (L - y) / (2 * nu);
+  for (int n = 0; n < 200; ++n) {
+    const S k = 2 * n + 1;
+    v -= 4 * F * L * L / (nu * pi * pi * pi * k * k * k) * std::sin(pi * y * k / L) *
+         std::exp(-k * k * pi * pi * nu * t / (L * L));
+  }
+  return v;
+}
+
+TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris et al. (1997)") {
+  const auto t0 = std::chrono::steady_clock::now();
+  const S L = 1e-3, nu = 1e-6, rho0 = 1000, F = 1e-4;
+  const int rows = 40;  // dx = L / 40
+  const S dx = L / rows, h = 1.3 * dx;
+  const S vmax = F * L * L / (8 * nu);  // 1.25e-5 m/s, Re = vmax L / nu = 0.0125
+  // c0 = 40 vmax: Mach 0.025, density fluctuations ~ Ma^2 ~ 1e-3; the step stays the viscous
+  // one (0.125 h^2 / nu = 1.3e-4 s < 0.2 h / c0 = 1.3e-2 s), so a larger c0 costs nothing.
+  const S c0 = 40 * vmax;
+  const int columns = 12;  // periodic length 12 dx = 0.3 mm > 3 (2 h + skin) = 8.2 dx
+  const S Lx = columns * dx;
+  const int layers = 3;  // 3 dx > 2 h = 2.6 dx: full kernel support beyond the plates
+
+  sph::InitialParticles<S, D> init;
+  init.fluid = sph::fill_box(sph::Box<S, D>{{0, 0}, {Lx, L}}, dx);
+  init.boundary = sph::fill_box(sph::Box<S, D>{{0, -layers * dx}, {Lx, 0}}, dx);
+  for (const auto& p : sph::fill_box(sph::Box<S, D>{{0, L}, {Lx, L + layers * dx}}, dx)) {
+    init.boundary.push_back(p);
+  }
+  sph::SolverParameters<S, D> par;
+  par.dx = dx;
+  par.h = h;
+  par.rho0 = rho0;
+  par.c0 = c0;
+  par.gravity = {F, 0};
+  par.domain.lo = {0, -(layers + 2) * dx};
+  par.domain.hi = {Lx, L + (layers + 2) * dx};
+  par.domain.periodic = {true, false};
+  using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::LaminarViscosity<S>,
+                          sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
+  Sol solver({Kernel(h), sph::Tait<S>(rho0, c0), sph::LaminarViscosity<S>(nu, h), {}, {},
+              sph::DynamicBoundary<S>(rho0)},
+             par, init);
+
+  // Mean vx of the fluid particles in `rows` bins of width dx across the channel, against the
+  // series at the bin centres; returns the largest error divided by vmax.
+  auto profile_error = [&](bool print) {
+    std::vector<S> sum(rows, 0);
+    std::vector<int> n(rows, 0);
+    const auto [fb, fe] = solver.fluid_range();
+    for (std::size_t i = fb; i < fe; ++i) {
+      const int b = std::clamp(int(std::floor(solver.position(i)[1] / dx)), 0, rows - 1);
+      sum[std::size_t(b)] += solver.velocity(i)[0];
+      ++n[std::size_t(b)];
+    }
+    S worst = 0;
+    for (int b = 0; b < rows; ++b) {
+      const S y = (b + 0.5) * dx;
+      const S ref = poiseuille_series(y, S(solver.time()), F, L, nu);
+      const S v = n[std::size_t(b)] > 0 ? sum[std::size_t(b)] / n[std::size_t(b)] : S(0);
+      worst = std::max(worst, std::abs(v - ref) / vmax);
+      if (print && (b % 4 == 0 || b == rows / 2)) {
+        MESSAGE("  y/L = " << y / L << ": v/vmax = " << v / vmax << ", series " << ref / vmax);
+      }
+    }
+    return worst;
+  };
+
+  // Transient, at t = 0.0225, 0.045 and 0.1125 s (Morris et al., Fig. 3): within 2 % of vmax.
+  for (const double t_mid : {0.0225, 0.045, 0.1125}) {
+    require_stable(solver.run_until(t_mid, 100000, [](auto&) {}));
+    const S err = profile_error(false);
+    MESSAGE("Poiseuille t = " << solver.time() << " s: max |v - v_series| / vmax = " << err);
+    CHECK(err <= 0.02);
+  }
+  // Steady state: t = 1 s = L^2 / nu, where the slowest transient mode has decayed to
+  // 32/pi^3 exp(-pi^2) = 5e-5 of vmax.
+  require_stable(solver.run_until(1.0, 100000, [](auto&) {}));
+  const S err = profile_error(true);
+  MESSAGE("Poiseuille steady (t = " << solver.time() << " s, " << solver.counters().steps
+                                    << " steps, dt = " << solver.last_time_step()
+                                    << " s): max |v - v_series| / vmax = " << err << "; wall "
+                                    << seconds_since(t0) << " s");
+  // 2 % of the maximum at every bin: the target of the validation issue.
+  CHECK(err <= 0.02);
+  CHECK(solver.fluid_count() == init.fluid.size());
+}
+
+// ------------------------------------------------------------------------------------------
+// 3. Martin & Moyce (1952) collapse of a water column
+// ------------------------------------------------------------------------------------------
+
+struct SurgePoint {
+  double T, Z;
+};
+
+/// The measured surge front: lines "T,Z" after '#' comments and a header line.
+std::vector<SurgePoint> load_martin_moyce() {
+  const std::string path = std::string(SPH_SHARED_DATA_DIR) + "/martin_moyce1952_surge_front.csv";
+  std::ifstream in(path);
+  REQUIRE_MESSAGE(in.good(), "cannot open " << path);
+  std::vector<SurgePoint> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || !(std::isdigit(static_cast<unsigned char>(line[0])))) continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream is(line);
+    SurgePoint p{};
+    if (is >> p.T >> p.Z) out.push_back(p);
+  }
+  return out;
+}
+
+TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Moyce (1952)") {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto data = load_martin_moyce();
+  REQUIRE(data.size() == 15);
+
+  const S g = 9.81, rho0 = 1000, a = 0.05715;  // column a wide and 2a high (n^2 = 2)
+  const int per_a = 40;                         // dx = a / 40
+  const S dx = a / per_a, h = 1.3 * dx;
+  const S c0 = 10 * std::sqrt(g * 2 * a);
+  const S time_unit = 1 / std::sqrt(2 * g / a);  // t = T time_unit
+  const sph::Box<S, D> tank{{0, 0}, {8 * a, 3 * a}};
+  sph::Tait<S> eos(rho0, c0);
+  sph::InitialParticles<S, D> init;
+  init.fluid = sph::fill_box(sph::Box<S, D>{{0, 0}, {a, 2 * a}}, dx);
+  init.boundary = sph::tank_walls(tank, dx, 3, true);
+  for (const auto& p : init.fluid) init.fluid_density.push_back(sph::hydrostatic_density(eos, g, 2 * a, p[1]));
+  sph::SolverParameters<S, D> par;
+  par.dx = dx;
+  par.h = h;
+  par.rho0 = rho0;
+  par.c0 = c0;
+  par.gravity = {0, -g};
+  par.domain.lo = {-0.2 * a, -0.2 * a};
+  par.domain.hi = {8.2 * a, 5 * a};
+  // Symplectic + artificial viscosity alpha = 0.1 + XSPH eps = 0.5 + dynamic boundaries: the
+  // SPHysics set-up (without XSPH two particles at the tip of the surge clump).
+  using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::ArtificialViscosity<S>,
+                          sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>,
+                          sph::Xsph<S>>;
+  Sol solver({Kernel(h), eos, sph::ArtificialViscosity<S>(0.1, h, c0), {}, {},
+              sph::DynamicBoundary<S>(rho0), sph::Xsph<S>(0.5)},
+             par, init);
+
+  // Front of the continuous fluid: walking the fluid particles in order of x from the wall
+  // behind the column, the last particle before the first gap wider than the kernel support
+  // 2h (a particle beyond it interacts with none behind it: a detached droplet), plus dx/2
+  // (the half cell that particle stands for; Z = 1 at t = 0).
+  std::vector<S> xs;
+  auto front = [&](const Sol& s) {
+    xs.clear();
+    const auto [fb, fe] = s.fluid_range();
+    for (std::size_t i = fb; i < fe; ++i) xs.push_back(s.position(i)[0]);
+    std::sort(xs.begin(), xs.end());
+    std::size_t k = 0;
+    while (k + 1 < xs.size() && xs[k + 1] - xs[k] <= 2 * h) ++k;
+    return xs[k] + dx / 2;
+  };
+  std::vector<double> ts{0}, zs{front(solver) / a};
+  REQUIRE(zs[0] == doctest::Approx(1.0));
+  const double T_end = 3.0;  // compare every tabulated point with T <= 3
+  require_stable(solver.run_until(T_end * time_unit, 1000000, [&](const Sol& s) {
+    if (s.counters().steps % 5 == 0) {
+      ts.push_back(s.time() / time_unit);
+      zs.push_back(front(s) / a);
+    }
+  }));
+  auto z_at = [&](double T) {  // linear interpolation in the recorded front
+    if (T <= 0) return zs.front();
+    const auto it = std::lower_bound(ts.begin(), ts.end(), T);
+    if (it == ts.end()) return zs.back();
+    const std::size_t k = std::size_t(it - ts.begin());
+    const double w = (T - ts[k - 1]) / (ts[k] - ts[k - 1]);
+    return zs[k - 1] + w * (zs[k] - zs[k - 1]);
+  };
+  // The simulation releases the column at once, the experiment not: Z_exp(T) is compared with
+  // Z_sim(T - shift), one shift for all points, the one in [0, 0.2] that minimises the largest
+  // relative error (on a 0.01 grid).
+  auto max_error = [&](double shift) {
+    double worst = 0;
+    for (const auto& p : data) {
+      if (p.T > T_end) continue;
+      worst = std::max(worst, std::abs(z_at(p.T - shift) - p.Z) / p.Z);
+    }
+    return worst;
+  };
+  double best_shift = 0, best = std::numeric_limits<double>::max();
+  for (int k = 0; k <= 20; ++k) {
+    const double s = 0.01 * k;
+    const double e = max_error(s);
+    if (e < best) {
+      best = e;
+      best_shift = s;
+    }
+  }
+  for (const auto& p : data) {
+    if (p.T > T_end) continue;
+    MESSAGE("  T = " << p.T << ": Z_exp = " << p.Z << ", Z_sim(T - " << best_shift
+                     << ") = " << z_at(p.T - best_shift) << ", Z_sim(T) = " << z_at(p.T));
+  }
+  MESSAGE("Martin & Moyce: " << solver.fluid_count() << " fluid particles, dx = a/" << per_a
+                             << ", " << solver.counters().steps << " steps; max error "
+                             << 100 * max_error(0) << " % without shift, " << 100 * best
+                             << " % with shift " << best_shift << "; wall " << seconds_since(t0)
+                             << " s");
+  // 5 % at every point with T <= 3: the target of the validation issue.
+  CHECK(best <= 0.05);
+}
+
+}  // namespace
