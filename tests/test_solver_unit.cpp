@@ -138,7 +138,6 @@ Vec<double, Sol::dimension> total_momentum(const Sol& s) {
 /// sum m |a| right after evaluate_rates().
 template <class Sol>
 void check_momentum(Sol& s, int steps) {
-  using S = typename Sol::scalar_type;
   constexpr int D = Sol::dimension;
   REQUIRE(s.boundary_count() == 0);
   REQUIRE(s.fluid_count() > 50);
@@ -151,8 +150,9 @@ void check_momentum(Sol& s, int steps) {
     force_scale += f.norm();
   }
   // Each pair term is computed bit for bit antisymmetrically (r_ab, v_ab change sign, every
-  // other factor is symmetric), so only the summation order differs: round-off of ~N eps with
-  // N ~ 1e3 terms per particle in the worst case, far below 1e-12.
+  // other factor is symmetric), so only the summation order differs: ~eps = 1e-16 per term and
+  // ~50 terms per particle, at most ~1e-14 of sum m |term|, which here exceeds sum m |a| by
+  // far less than the factor 100 that would bring it to 1e-12.
   INFO("sum m a = " << force.norm() << ", sum m |a| = " << force_scale);
   CHECK(force_scale > 0);
   CHECK(force.norm() <= 1e-12 * force_scale);
@@ -170,7 +170,6 @@ void check_momentum(Sol& s, int steps) {
   INFO("momentum change " << change << " of scale " << p_scale);
   CHECK(change <= 1e-10 * p_scale);
   CHECK(s.counters().steps == steps);
-  static_assert(std::is_same_v<S, double>);
 }
 
 template <int D, class Visc, class Transport, class MakeVisc>
@@ -606,6 +605,41 @@ TEST_CASE("solver filters: MLS does not fall back in the interior at dx = 1 cm")
   mls_linear<3>(0.01, 9);
 }
 
+TEST_CASE("solver filters: MLS on a step where particles wrap a periodic boundary") {
+  // A fully periodic 12 x 12 lattice (dx = 1 m, so that the unit-dependent fallback above does
+  // not interfere) moving uniformly at u = 1 m/s along x: v_ab = 0 and p = 0, so nothing but the
+  // positions changes, and every particle has its full neighbourhood at all times. MLS every
+  // step must therefore never fall back. dt = 0.2 h / c0 = 0.013 s, so the column at
+  // x = 11.5 m wraps to x = 0 during step 39; the filter runs right after wrap_periodic() on
+  // that step.
+  SingleThread one;
+  using S = double;
+  constexpr int D = 2;
+  using Sol = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::MlsFilter>;
+  Numbers<S> n;
+  n.dx = 1.0;
+  n.h = 1.3;
+  sph::InitialParticles<S, D> init;
+  init.fluid = sph::fill_box(sph::Box<S, D>{{0, 0}, {12, 12}}, n.dx);
+  init.fluid_velocity.assign(init.fluid.size(), Vec<S, D>(1.0, 0.0));
+  auto par = parameters<S, D>(n, 0.0, 12.0);
+  par.domain.periodic = {true, true};
+  Sol s(components<Sol>(n, artificial(n), sph::MlsFilter(1)), par, init);
+  bool wrapped = false;
+  for (int k = 0; k < 45; ++k) {
+    const auto fail = s.step();
+    REQUIRE(!fail);
+    for (std::size_t i = 0; i < s.size(); ++i) wrapped = wrapped || s.position(i)[0] < 0.4;
+  }
+  REQUIRE(wrapped);  // the scene did exercise the wrap
+  CHECK(s.counters().filter_applications == 45);
+  double worst = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) worst = std::max(worst, std::abs(s.density(i) / rho0 - 1));
+  CHECK(worst < 1e-12);
+  INFO("a wrapped particle is still binned in its old cell at the far side when the filter runs");
+  CHECK(s.counters().mls_fallbacks == 0);
+}
+
 // ---- memory: a scene pays only for what it composes -----------------------------------------
 
 namespace {
@@ -828,8 +862,9 @@ TEST_CASE("monitor: a fluid particle shot out of the domain -> left_domain") {
 TEST_CASE("monitor: two fluid particles almost on top of each other -> particles_too_close") {
   SingleThread one;
   // 0.01 dx apart, at rest, at rho0: p = 0 and v = 0, so nothing moves; the first step's
-  // neighbour sums see the pair closer than min_distance_fraction dx = 0.1 dx.
+  // neighbour sums see the pair closer than monitor.min_distance_fraction dx.
   const double dx = Numbers<S2>().dx;
+  REQUIRE(0.01 < sph::MonitorSettings{}.min_distance_fraction);
   std::vector<Vec<S2, 2>> fluid{{0.2, 0.2}, {0.5, 0.5}, {0.5 + 0.01 * dx, 0.5}, {0.8, 0.3}};
   auto s = monitor_solver(fluid);
   const auto fail = s.step();

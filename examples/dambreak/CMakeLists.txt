@@ -2,3 +2,11 @@ add_executable(sph-dambreak main.cpp run_predictor_corrector.cpp run_verlet.cpp 
 target_link_libraries(sph-dambreak PRIVATE sph::sph sph_project_flags)
 target_compile_definitions(sph-dambreak PRIVATE
   SPH_DAMBREAK_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+if(SPH_BUILD_TESTS)
+  # Debian's interpreter, which has python3-vtk9, before any other on the PATH.
+  find_program(SPH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(SPH_SYSTEM_PYTHON python3)
+  add_test(NAME dambreak_smoke
+    COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/dambreak_smoke.py $<TARGET_FILE:sph-dambreak>)
+endif()

@@ -34,6 +34,7 @@ struct Options {
   long max_steps = 100000000;
   double courant = 0.2;
   double alpha = 0.1;
+  double min_distance = 0.05;  // monitor: pairs closer than this fraction of dx fail
   double sample_every = 0.002;
   double vtk_every = 0;
   int threads = 0;
@@ -117,29 +118,30 @@ inline double dx_for_particles(double particles) {
 
 // ---- probes ----
 
-/// Water height at (x, y): the lowest z where the kernel-interpolated presence of water or
-/// wall, sum_b (m_b/rho_b) W(x - x_b), drops below 1/2, scanning up from the floor in steps of
-/// dx/4 and interpolating linearly between the two samples around the crossing.
+/// Water height at (x, y): the integral along the vertical line of the kernel-interpolated
+/// fluid fraction phi(z) = sum_fluid b (m_b/rho_b) W(x - x_b), from one support radius below
+/// the floor (where the smoothed fraction of the fluid next to the floor leaks) to the top of
+/// the tank, by the trapezoidal rule in steps of dx/4. It is the depth of water in the column,
+/// exact for a flat layer up to the particle discretisation, and 0 on a dry floor.
 template <class Solver>
 double water_height(const Solver& s, double x, double y) {
   const auto& kernel = s.components().kernel;
   const double dz = double(s.parameters().dx) / 4;
-  auto presence = [&](double z) {
+  auto fraction = [&](double z) {
     double sum = 0;
     s.for_each_near(Vector(S(x), S(y), S(z)), [&](std::size_t j, const Vector&, S r2) {
-      sum += double(s.mass() / s.density(j) * kernel.w(std::sqrt(r2)));
+      if (s.is_fluid(j)) sum += double(s.mass() / s.density(j) * kernel.w(std::sqrt(r2)));
     });
     return sum;
   };
-  double prev_z = 0, prev = presence(0);
-  if (prev < 0.5) return 0;
-  for (double z = dz; z < tank_height; z += dz) {
-    const double now = presence(z);
-    if (now < 0.5) return prev_z + (prev - 0.5) / (prev - now) * (z - prev_z);
-    prev_z = z;
-    prev = now;
+  const double z0 = -double(s.radius());
+  const int n = int(std::ceil((tank_height - z0) / dz));
+  double height = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double weight = (k == 0 || k == n) ? 0.5 : 1.0;
+    height += weight * fraction(z0 + k * dz) * dz;
   }
-  return tank_height;
+  return height;
 }
 
 /// Pressure at a wall sensor: the Shepard-normalised kernel interpolation of the fluid
@@ -324,6 +326,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   par.c0 = c0;
   par.gravity = Vector(0, 0, S(-g));
   par.courant = S(o.courant);
+  par.monitor.min_distance_fraction = o.min_distance;
   const S margin = S(4) * h;
   par.domain.lo = Vector(-margin, -margin, -margin);
   par.domain.hi = Vector(S(tank_length) + margin, S(tank_width) + margin, S(1.6));

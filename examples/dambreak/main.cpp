@@ -35,6 +35,8 @@ Options (default in brackets):
   --max-steps N       stop after N steps, >= 1                   [unlimited]
   --courant C         Courant number, in (0, 1]                  [0.2]
   --alpha A           artificial viscosity alpha, in [0, 10]     [0.1]
+  --min-distance F    monitor: fail when two particles are closer than F dx,
+                      in [0, 1]                                  [0.05]
   --out DIR           output folder                              [out/dambreak]
   --threads N         OpenMP threads, >= 1                       [all cores]
   --vtk-every S       seconds between particle snapshots; 0 = none [0]
@@ -230,6 +232,8 @@ int main(int argc, char** argv) {
       o.courant = number(a, value(a), 0, 1, true, "must be a number in (0, 1]");
     } else if (a == "--alpha") {
       o.alpha = number(a, value(a), 0, 10, false, "must be a number in [0, 10]");
+    } else if (a == "--min-distance") {
+      o.min_distance = number(a, value(a), 0, 1, false, "must be a fraction of dx in [0, 1]");
     } else if (a == "--out") {
       o.out = value(a);
     } else if (a == "--threads") {

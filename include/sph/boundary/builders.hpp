@@ -22,7 +22,8 @@ struct Box {
 namespace detail {
 
 /// Calls f(point) for every point of a lattice of spacing dx centred in [lo, hi]: along each
-/// axis, n = floor((hi - lo)/dx) points at lo + g/2 + (k + 1/2) dx, g = hi - lo - n dx.
+/// axis, n = round((hi - lo)/dx) points at lo + g/2 + (k + 1/2) dx, g = hi - lo - n dx, so
+/// the lattice fills the box with the nearest whole number of particles.
 template <std::floating_point S, int D, class F>
 void for_each_lattice_point(const Vec<S, D>& lo, const Vec<S, D>& hi, S dx, F&& f) {
   require_positive("dx", dx);
@@ -31,7 +32,7 @@ void for_each_lattice_point(const Vec<S, D>& lo, const Vec<S, D>& hi, S dx, F&& 
   for (int d = 0; d < D; ++d) {
     require(hi[d] >= lo[d], "box extent along axis " + std::to_string(d), hi[d] - lo[d],
             "must be >= 0");
-    n[std::size_t(d)] = long(std::floor((hi[d] - lo[d]) / dx + S(1e-6)));
+    n[std::size_t(d)] = long(std::lround((hi[d] - lo[d]) / dx));
     total *= n[std::size_t(d)];
   }
   Vec<S, D> start;

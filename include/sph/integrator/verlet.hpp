@@ -21,8 +21,10 @@ class Verlet {
   static constexpr int evaluations_per_step = 1;
   static constexpr const char* name = "verlet";
 
+  Verlet() = default;
+
   /// every_m: period of the first-order step (M = 40 in SPHysics and the seed paper).
-  explicit Verlet(int every_m = 40) : every_m_(every_m) {
+  explicit Verlet(int every_m) : every_m_(every_m) {
     detail::require(every_m >= 1, "verlet every_m", every_m, "must be >= 1");
   }
 
@@ -78,7 +80,7 @@ class Verlet {
     rho_prev_.resize(n);
   }
 
-  int every_m_;
+  int every_m_ = 40;
   long steps_ = 0;
   bool has_history_ = false;
   std::array<std::vector<S>, D> v_prev_;

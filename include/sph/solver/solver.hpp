@@ -165,7 +165,6 @@ class Solver {
     last_dt_ = dt;
     time_ += double(dt);
     ++counters_.steps;
-    wrap_periodic();
     if constexpr (DensityT::reinitialises) {
       if (counters_.steps % c_.density.period() == 0) reinitialise_density();
     }
@@ -220,6 +219,8 @@ class Solver {
                 r2 += e[d + 1] * e[d + 1];
               }
               if (r2 >= double(r2max)) continue;
+              // Moments in units of h, so that the conditioning test does not depend on units.
+              e.template tail<D>() /= double(p_.h);
               const double w = double(c_.kernel.w(S(std::sqrt(r2))));
               const double vol = double(mass_) / double(rho_[j]);
               if (mls) {
@@ -440,6 +441,7 @@ class Solver {
   }
 
   void sort_fluid() {
+    wrap_periodic();
     sort_group(nb_, nb_ + nf_, fluid_bins_, &fluid_cells_);
     full_order_.resize(nb_ + nf_);
     for (std::size_t i = 0; i < nb_; ++i) full_order_[i] = std::uint32_t(i);
@@ -760,6 +762,8 @@ class Solver {
     });
   }
 
+  /// Periodic axes wrap at the sort at the start of each step, so that between steps every
+  /// position agrees with the cell it is binned in (probes and filters rely on it).
   void wrap_periodic() {
     const auto& dom = p_.domain;
     for (int d = 0; d < D; ++d) {
@@ -782,6 +786,7 @@ class Solver {
     const S lo = p_.rho0 * S(1 - m.density_band), hi = p_.rho0 * S(1 + m.density_band);
     const auto& dom = p_.domain;
     S vmax = 0;
+    std::size_t fastest = nb_;
     for (std::size_t i = 0; i < nb_ + nf_; ++i) {
       if (!std::isfinite(rho_[i])) return fail(FailureCheck::non_finite, i, "density", rho_[i]);
       if (i < nb_) continue;
@@ -789,7 +794,8 @@ class Solver {
         const S xd = x_[std::size_t(d)][i], vd = v_[std::size_t(d)][i];
         if (!std::isfinite(xd)) return fail(FailureCheck::non_finite, i, "position", xd);
         if (!std::isfinite(vd)) return fail(FailureCheck::non_finite, i, "velocity", vd);
-        if (xd < dom.lo[d] || xd > dom.hi[d]) {
+        const bool periodic = dom.periodic[std::size_t(d)];
+        if (!periodic && (xd < dom.lo[d] || xd > dom.hi[d])) {
           return fail(FailureCheck::left_domain, i, "position along axis " + std::to_string(d),
                       xd);
         }
@@ -797,7 +803,11 @@ class Solver {
       if (rho_[i] < lo || rho_[i] > hi) {
         return fail(FailureCheck::density_out_of_band, i, "density", rho_[i]);
       }
-      vmax = std::max(vmax, velocity(i).norm());
+      const S speed = velocity(i).norm();
+      if (speed > vmax) {
+        vmax = speed;
+        fastest = i;
+      }
     }
     const S dmin = S(m.min_distance_fraction) * p_.dx;
     if (nf_ > 0 && closest_r2_ < dmin * dmin) {
@@ -808,7 +818,8 @@ class Solver {
       return fail(FailureCheck::time_step_collapse, nb_, "dt", dt);
     }
     if (2 * dt * vmax > skin_) {
-      return fail(FailureCheck::moved_beyond_skin, nb_, "2 dt |v|max / skin", 2 * dt * vmax / skin_);
+      return fail(FailureCheck::moved_beyond_skin, fastest, "2 dt |v|max / skin",
+                  2 * dt * vmax / skin_);
     }
     return std::nullopt;
   }

@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""Smoke test of sph-dambreak: a very short, coarse 3D run whose outputs must have the
+documented format. Reads a particle snapshot back with the VTK library (python3-vtk9)."""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+exe = sys.argv[1]
+out = tempfile.mkdtemp(prefix="sph-smoke-")
+cmd = [exe, "--dx", "0.08", "--t-end", "0.05", "--vtk-every", "0.025", "--out", out,
+       "--no-progress", "--threads", "2"]
+res = subprocess.run(cmd, capture_output=True, text=True)
+print(res.stdout, res.stderr)
+assert res.returncode == 0, f"exit status {res.returncode}"
+
+
+def rows(name, header):
+    with open(os.path.join(out, name)) as f:
+        r = list(csv.reader(f))
+    assert r[0] == header, f"{name} header {r[0]}"
+    data = [[float(x) for x in row] for row in r[1:]]
+    assert all(len(row) == len(header) and all(math.isfinite(v) for v in row) for row in data)
+    t = [row[0] for row in data]
+    assert t[0] == 0.0 and t[-1] >= 0.05 - 1e-9, "covers [0, t_end]"
+    assert all(b - a <= 0.01 + 1e-9 for a, b in zip(t, t[1:])), "sampled at least every 0.01 s"
+    return data
+
+
+gauges = rows("gauges.csv", ["t", "H1", "H2", "H3", "H4"])
+pressure = rows("pressure.csv", ["t"] + [f"P{k}" for k in range(1, 9)])
+# At t = 0 the reservoir gauge H4 reads the still-water depth 0.55 m within a quarter of a
+# particle spacing (the water height integrates the fluid fraction), and the dry gauges read 0.
+h4 = gauges[0][4]
+assert abs(h4 - 0.55) < 0.02, f"H4(0) = {h4}"
+assert gauges[0][1] == 0 and gauges[0][2] == 0, "H1, H2 dry at t = 0"
+
+run = json.load(open(os.path.join(out, "run.json")))
+for key in ["composition", "dx", "h", "c0", "particles", "steps", "wall_seconds",
+            "particle_steps_per_second", "threads", "status", "diagnosis", "metrics"]:
+    assert key in run, key
+assert run["status"] == "completed"
+assert run["particles"]["fluid"] > 0 and run["particles"]["boundary"] > 0
+assert run["threads"] == 2
+for key in ["nrmse_h2", "nrmse_h4", "h2_first_above_2cm", "p1_peak", "p1_peak_time",
+            "p1_first_above_1kPa"]:
+    assert key in run["metrics"], key
+
+import xml.etree.ElementTree as ET
+pvd = ET.parse(os.path.join(out, "particles.pvd")).getroot()
+sets = pvd.findall("./Collection/DataSet")
+assert len(sets) >= 2, "at least two snapshots"
+from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+reader = vtkXMLUnstructuredGridReader()
+reader.SetFileName(os.path.join(out, sets[0].get("file")))
+reader.Update()
+grid = reader.GetOutput()
+n = run["particles"]["fluid"] + run["particles"]["boundary"]
+assert grid.GetNumberOfPoints() == n, f"{grid.GetNumberOfPoints()} points, expected {n}"
+pd = grid.GetPointData()
+for name in ["velocity", "density", "pressure", "kind"]:
+    assert pd.GetArray(name) is not None, name
+rho = pd.GetArray("density")
+lo, hi = rho.GetRange()
+assert 900 < lo and hi < 1100, f"density range {lo}..{hi}"
+kind = pd.GetArray("kind")
+fluid = sum(1 for i in range(n) if kind.GetValue(i) == 0)
+assert fluid == run["particles"]["fluid"], "kind marks the fluid particles"
+print("dambreak smoke: 1 passed, 0 failed")

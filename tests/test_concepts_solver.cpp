@@ -1,0 +1,360 @@
+/// Compile-time tests of the component concepts the solver is composed from: sph::Viscosity
+/// (and SpsViscosity), sph::DensityTreatment (DensityFilter, DensityDiffusion),
+/// sph::BoundaryTreatment, sph::TransportCorrection, sph::IntegrableSystem and sph::Integrator.
+/// For each, a minimal user type that models it, one that does not, and the library's types;
+/// then a solver composed only of user components runs a few steps.
+#include <doctest/doctest.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include <sph/sph.hpp>
+
+namespace {
+
+// ---- Viscosity ----
+
+/// No viscosity at all: the smallest model of sph::Viscosity.
+struct InviscidUser {
+  using scalar_type = double;
+  static constexpr bool has_pi = false;
+  static constexpr bool has_lambda = false;
+  static constexpr bool uses_sps = false;
+  static constexpr const char* name = "inviscid";
+  sph::ViscousTerms<double> terms(const sph::PairState<double>&) const { return {0.0, 0.0}; }
+  double kinematic_viscosity() const { return 0.0; }
+};
+
+/// Lacks kinematic_viscosity() (the solver needs it for the viscous time-step limit).
+struct ViscosityWithoutNu {
+  using scalar_type = double;
+  static constexpr bool has_pi = false;
+  static constexpr bool has_lambda = false;
+  static constexpr bool uses_sps = false;
+  sph::ViscousTerms<double> terms(const sph::PairState<double>&) const { return {0.0, 0.0}; }
+};
+
+/// terms() in float although scalar_type is double.
+struct ViscosityWrongPrecision {
+  using scalar_type = double;
+  static constexpr bool has_pi = true;
+  static constexpr bool has_lambda = false;
+  static constexpr bool uses_sps = false;
+  sph::ViscousTerms<float> terms(const sph::PairState<double>&) const { return {0.0f, 0.0f}; }
+  double kinematic_viscosity() const { return 0.0; }
+};
+
+static_assert(sph::Viscosity<InviscidUser>, "a minimal user viscosity must model Viscosity");
+static_assert(!sph::Viscosity<ViscosityWithoutNu>, "kinematic_viscosity() is required");
+static_assert(!sph::Viscosity<ViscosityWrongPrecision>, "terms() must return ViscousTerms<scalar_type>");
+static_assert(!sph::Viscosity<int>, "int is not a viscosity");
+static_assert(sph::Viscosity<sph::ArtificialViscosity<double>>, "ArtificialViscosity<double> models Viscosity");
+static_assert(sph::Viscosity<sph::ArtificialViscosity<float>>, "ArtificialViscosity<float> models Viscosity");
+static_assert(sph::Viscosity<sph::LaminarViscosity<double>>, "LaminarViscosity models Viscosity");
+static_assert(sph::Viscosity<sph::LaminarSpsViscosity<float>>, "LaminarSpsViscosity models Viscosity");
+static_assert(sph::SpsViscosity<sph::LaminarSpsViscosity<double>, 2>, "LaminarSpsViscosity has a 2D SPS closure");
+static_assert(sph::SpsViscosity<sph::LaminarSpsViscosity<double>, 3>, "LaminarSpsViscosity has a 3D SPS closure");
+static_assert(!sph::SpsViscosity<sph::LaminarViscosity<double>, 3>, "LaminarViscosity has no SPS closure");
+static_assert(!sph::SpsViscosity<InviscidUser, 2>, "a viscosity with uses_sps == false is not an SPS viscosity");
+
+// ---- DensityTreatment, DensityFilter, DensityDiffusion ----
+
+struct PlainDensityUser {
+  static constexpr bool reinitialises = false;
+  static constexpr bool diffuses = false;
+  static constexpr const char* name = "plain";
+};
+
+/// A Shepard filter every step, written by a user.
+struct EveryStepShepardUser {
+  static constexpr bool reinitialises = true;
+  static constexpr bool diffuses = false;
+  static constexpr const char* name = "shepard every step";
+  int order() const { return 0; }
+  int period() const { return 1; }
+};
+
+/// A density diffusion term: rate() is the contribution of b divided by m_b.
+struct DiffusionUser {
+  using scalar_type = double;
+  static constexpr bool reinitialises = false;
+  static constexpr bool diffuses = true;
+  static constexpr const char* name = "diffusion";
+  double rate(const sph::DiffusionPair<double>& p) const { return 1e-3 * (p.rho_a - p.rho_b) * p.fac; }
+};
+
+/// No name.
+struct DensityWithoutName {
+  static constexpr bool reinitialises = false;
+  static constexpr bool diffuses = false;
+};
+
+/// Says it re-initialises but has no period().
+struct FilterWithoutPeriod {
+  static constexpr bool reinitialises = true;
+  static constexpr bool diffuses = false;
+  static constexpr const char* name = "no period";
+  int order() const { return 1; }
+};
+
+/// Has order() and period() but does not re-initialise: not a filter.
+struct NotReinitialising {
+  static constexpr bool reinitialises = false;
+  static constexpr bool diffuses = false;
+  static constexpr const char* name = "not a filter";
+  int order() const { return 0; }
+  int period() const { return 30; }
+};
+
+/// rate() in float although scalar_type is double.
+struct DiffusionWrongPrecision {
+  using scalar_type = double;
+  static constexpr bool reinitialises = false;
+  static constexpr bool diffuses = true;
+  static constexpr const char* name = "float diffusion";
+  float rate(const sph::DiffusionPair<double>&) const { return 0.0f; }
+};
+
+static_assert(sph::DensityTreatment<PlainDensityUser>, "a minimal user density treatment must model DensityTreatment");
+static_assert(sph::DensityFilter<EveryStepShepardUser>, "a user filter must model DensityFilter");
+static_assert(sph::DensityDiffusion<DiffusionUser>, "a user diffusion term must model DensityDiffusion");
+static_assert(!sph::DensityTreatment<DensityWithoutName>, "name is required");
+static_assert(!sph::DensityFilter<FilterWithoutPeriod>, "a filter needs period()");
+static_assert(!sph::DensityFilter<NotReinitialising>, "a filter must re-initialise");
+static_assert(!sph::DensityDiffusion<DiffusionWrongPrecision>, "rate() must return scalar_type");
+static_assert(!sph::DensityDiffusion<EveryStepShepardUser>, "a filter is not a diffusion term");
+static_assert(!sph::DensityFilter<DiffusionUser>, "a diffusion term is not a filter");
+static_assert(sph::DensityTreatment<sph::NoDensityTreatment>, "NoDensityTreatment models DensityTreatment");
+static_assert(!sph::DensityFilter<sph::NoDensityTreatment>, "NoDensityTreatment is not a filter");
+static_assert(!sph::DensityDiffusion<sph::NoDensityTreatment>, "NoDensityTreatment is not a diffusion term");
+static_assert(sph::DensityFilter<sph::ShepardFilter>, "ShepardFilter models DensityFilter");
+static_assert(sph::DensityFilter<sph::MlsFilter>, "MlsFilter models DensityFilter");
+static_assert(sph::DensityDiffusion<sph::DeltaSph<double>>, "DeltaSph<double> models DensityDiffusion");
+static_assert(sph::DensityDiffusion<sph::DeltaSph<float>>, "DeltaSph<float> models DensityDiffusion");
+static_assert(!sph::DensityFilter<sph::DeltaSph<double>>, "DeltaSph is not a filter");
+
+// ---- BoundaryTreatment ----
+
+/// Boundary particles frozen at rho0 (p = 0): they keep fluid out only through the kernel sums.
+struct FrozenBoundaryUser {
+  using scalar_type = double;
+  static constexpr bool evolves_density = false;
+  static constexpr const char* name = "frozen";
+  double pressure_density(double) const { return 1000.0; }
+};
+
+/// No evolves_density.
+struct BoundaryWithoutTrait {
+  using scalar_type = double;
+  static constexpr const char* name = "incomplete";
+  double pressure_density(double rho) const { return rho; }
+};
+
+/// An integer scalar type.
+struct IntegerBoundary {
+  using scalar_type = int;
+  static constexpr bool evolves_density = true;
+  static constexpr const char* name = "integer";
+  int pressure_density(int rho) const { return rho; }
+};
+
+static_assert(sph::BoundaryTreatment<FrozenBoundaryUser>, "a minimal user boundary must model BoundaryTreatment");
+static_assert(!sph::BoundaryTreatment<BoundaryWithoutTrait>, "evolves_density is required");
+static_assert(!sph::BoundaryTreatment<IntegerBoundary>, "scalar_type must be floating point");
+static_assert(sph::BoundaryTreatment<sph::DynamicBoundary<double>>, "DynamicBoundary<double> models BoundaryTreatment");
+static_assert(sph::BoundaryTreatment<sph::DynamicBoundary<float>>, "DynamicBoundary<float> models BoundaryTreatment");
+
+// ---- TransportCorrection ----
+
+struct QuarterXsphUser {
+  static constexpr bool enabled = true;
+  static constexpr const char* name = "xsph 0.25";
+  double epsilon() const { return 0.25; }
+};
+
+struct TransportWithoutEpsilon {
+  static constexpr bool enabled = true;
+  static constexpr const char* name = "no epsilon";
+};
+
+static_assert(sph::TransportCorrection<QuarterXsphUser>, "a minimal user transport must model TransportCorrection");
+static_assert(!sph::TransportCorrection<TransportWithoutEpsilon>, "epsilon() is required");
+static_assert(sph::TransportCorrection<sph::NoXsph>, "NoXsph models TransportCorrection");
+static_assert(sph::TransportCorrection<sph::Xsph<double>>, "Xsph<double> models TransportCorrection");
+static_assert(sph::TransportCorrection<sph::Xsph<float>>, "Xsph<float> models TransportCorrection");
+
+// ---- IntegrableSystem and Integrator ----
+
+/// One free particle in 1D: the smallest model of IntegrableSystem.
+struct FreeParticleUser {
+  using scalar_type = double;
+  static constexpr int dimension = 1;
+  double x_ = 0, v_ = 1, a_ = 0, rho_ = 1000, drho_ = 0;
+  std::pair<std::size_t, std::size_t> moving() const { return {0, 1}; }
+  std::pair<std::size_t, std::size_t> evolving() const { return {0, 1}; }
+  double* x(int) { return &x_; }
+  double* v(int) { return &v_; }
+  double* a(int) { return &a_; }
+  double* drift(int) { return &v_; }
+  double* rho() { return &rho_; }
+  double* drho() { return &drho_; }
+  void evaluate_rates() {}
+  double time_step() const { return 0.1; }
+};
+
+/// No drift(d).
+struct SystemWithoutDrift {
+  using scalar_type = double;
+  static constexpr int dimension = 1;
+  double s_ = 0;
+  std::pair<std::size_t, std::size_t> moving() const { return {0, 1}; }
+  std::pair<std::size_t, std::size_t> evolving() const { return {0, 1}; }
+  double* x(int) { return &s_; }
+  double* v(int) { return &s_; }
+  double* a(int) { return &s_; }
+  double* rho() { return &s_; }
+  double* drho() { return &s_; }
+  void evaluate_rates() {}
+  double time_step() const { return 0.1; }
+};
+
+/// time_step() in float although scalar_type is double.
+struct SystemWrongTimeStep : FreeParticleUser {
+  float time_step() const { return 0.1f; }
+};
+
+/// Explicit Euler, first order: the smallest model of Integrator.
+template <class S, int D>
+struct EulerUser {
+  static constexpr int evaluations_per_step = 1;
+  template <sph::IntegrableSystem Sys>
+  S step(Sys& sys) {
+    sys.evaluate_rates();
+    const S dt = sys.time_step();
+    const auto mov = sys.moving();
+    const auto evo = sys.evolving();
+    for (int d = 0; d < D; ++d) {
+      S *x = sys.x(d), *v = sys.v(d), *a = sys.a(d), *V = sys.drift(d);
+      for (std::size_t i = mov.first; i < mov.second; ++i) {
+        x[i] += dt * V[i];
+        v[i] += dt * a[i];
+      }
+    }
+    S *rho = sys.rho(), *drho = sys.drho();
+    for (std::size_t i = evo.first; i < evo.second; ++i) rho[i] += dt * drho[i];
+    return dt;
+  }
+  void reorder(std::span<const std::uint32_t>) {}
+  std::size_t storage_bytes() const { return 0; }
+};
+
+/// No storage_bytes() and no evaluations_per_step.
+struct IntegratorWithoutStorage {
+  template <class Sys>
+  double step(Sys&) {
+    return 0.0;
+  }
+  void reorder(std::span<const std::uint32_t>) {}
+};
+
+/// step() returns float for a double system.
+struct IntegratorWrongStep {
+  static constexpr int evaluations_per_step = 1;
+  template <class Sys>
+  float step(Sys&) {
+    return 0.0f;
+  }
+  void reorder(std::span<const std::uint32_t>) {}
+  std::size_t storage_bytes() const { return 0; }
+};
+
+static_assert(sph::IntegrableSystem<FreeParticleUser>, "a minimal user system must model IntegrableSystem");
+static_assert(!sph::IntegrableSystem<SystemWithoutDrift>, "drift(d) is required");
+static_assert(!sph::IntegrableSystem<SystemWrongTimeStep>, "time_step() must return scalar_type");
+static_assert(sph::Integrator<EulerUser<double, 1>, FreeParticleUser>, "a minimal user integrator must model Integrator");
+static_assert(!sph::Integrator<IntegratorWithoutStorage, FreeParticleUser>, "storage_bytes() and evaluations_per_step are required");
+static_assert(!sph::Integrator<IntegratorWrongStep, FreeParticleUser>, "step() must return the system's scalar_type");
+static_assert(!sph::Integrator<EulerUser<double, 1>, SystemWithoutDrift>, "no integrator for a non-IntegrableSystem");
+static_assert(sph::Integrator<sph::PredictorCorrector<double, 1>, FreeParticleUser>, "PredictorCorrector advances a user system");
+static_assert(sph::Integrator<sph::Verlet<double, 1>, FreeParticleUser>, "Verlet advances a user system");
+static_assert(sph::Integrator<sph::Symplectic<double, 1>, FreeParticleUser>, "Symplectic advances a user system");
+
+// ---- the solver composes them ----
+
+using K2 = sph::WendlandC2<double, 2>;
+using LibrarySolver = sph::Solver<double, 2, K2, sph::Tait<double>, sph::ArtificialViscosity<double>,
+                                  sph::NoDensityTreatment, sph::Symplectic<double, 2>,
+                                  sph::DynamicBoundary<double>, sph::Xsph<double>>;
+using LibrarySolver3f = sph::Solver<float, 3, sph::WendlandC2<float, 3>, sph::Tait<float>,
+                                    sph::LaminarSpsViscosity<float>, sph::MlsFilter,
+                                    sph::Verlet<float, 3>, sph::DynamicBoundary<float>>;
+using UserSolver = sph::Solver<double, 2, K2, sph::Tait<double>, InviscidUser, DiffusionUser,
+                               EulerUser<double, 2>, FrozenBoundaryUser, QuarterXsphUser>;
+
+static_assert(sph::IntegrableSystem<LibrarySolver>, "the solver is an IntegrableSystem");
+static_assert(sph::IntegrableSystem<LibrarySolver3f>, "the float 3D solver is an IntegrableSystem");
+static_assert(sph::IntegrableSystem<UserSolver>, "a solver of user components is an IntegrableSystem");
+static_assert(sph::Integrator<sph::PredictorCorrector<double, 2>, LibrarySolver>, "PredictorCorrector advances the solver");
+static_assert(sph::Integrator<sph::Verlet<float, 3>, LibrarySolver3f>, "Verlet advances the solver");
+static_assert(sph::Integrator<sph::Symplectic<double, 2>, UserSolver>, "Symplectic advances a user-composed solver");
+static_assert(sph::Integrator<EulerUser<double, 2>, LibrarySolver>, "a user integrator advances the solver");
+static_assert(LibrarySolver::uses_xsph && !LibrarySolver::uses_sps && !LibrarySolver::uses_diffusion,
+              "the solver's traits follow its components");
+static_assert(LibrarySolver3f::uses_sps && !LibrarySolver3f::uses_xsph, "SPS and no XSPH");
+static_assert(UserSolver::uses_diffusion && UserSolver::uses_xsph, "user diffusion and transport are seen");
+
+/// Whether Solver<double, 2, ...> accepts these components (its constraints hold).
+template <class Visc, class Dens, class Bound, class Transport>
+concept SolverAccepts = requires {
+  typename sph::Solver<double, 2, K2, sph::Tait<double>, Visc, Dens, sph::Symplectic<double, 2>,
+                       Bound, Transport>;
+};
+
+static_assert(SolverAccepts<InviscidUser, PlainDensityUser, FrozenBoundaryUser, sph::NoXsph>,
+              "user components are accepted");
+static_assert(!SolverAccepts<ViscosityWithoutNu, PlainDensityUser, FrozenBoundaryUser, sph::NoXsph>,
+              "a non-Viscosity is rejected");
+static_assert(!SolverAccepts<InviscidUser, DensityWithoutName, FrozenBoundaryUser, sph::NoXsph>,
+              "a non-DensityTreatment is rejected");
+static_assert(!SolverAccepts<InviscidUser, PlainDensityUser, BoundaryWithoutTrait, sph::NoXsph>,
+              "a non-BoundaryTreatment is rejected");
+static_assert(!SolverAccepts<InviscidUser, PlainDensityUser, FrozenBoundaryUser, TransportWithoutEpsilon>,
+              "a non-TransportCorrection is rejected");
+
+}  // namespace
+
+TEST_CASE("concepts: a solver composed only of user components runs") {
+  // The static_asserts above are the test; this runs the user composition a few steps: a
+  // still 2D block on a frozen floor under gravity, advanced by the user's Euler integrator.
+  using S = double;
+  const S dx = 0.02, h = 1.3 * dx, c0 = 20;
+  sph::InitialParticles<S, 2> init;
+  init.fluid = sph::fill_box(sph::Box<S, 2>{{0, 0}, {0.2, 0.1}}, dx);
+  init.boundary = sph::tank_walls(sph::Box<S, 2>{{0, 0}, {0.2, 0.3}}, dx, 2, true);
+  sph::SolverParameters<S, 2> par;
+  par.dx = dx;
+  par.h = h;
+  par.c0 = c0;
+  par.gravity = {0, -9.81};
+  par.domain.lo = {-0.1, -0.1};
+  par.domain.hi = {0.3, 0.4};
+  UserSolver solver({K2(h), sph::Tait<S>(1000, c0), InviscidUser{}, DiffusionUser{},
+                     EulerUser<S, 2>{}, FrozenBoundaryUser{}, QuarterXsphUser{}},
+                    par, init);
+  for (int k = 0; k < 3; ++k) REQUIRE(!solver.step());
+  CHECK(solver.counters().steps == 3);
+  CHECK(solver.counters().evaluations == 3 * EulerUser<S, 2>::evaluations_per_step);
+  CHECK(solver.time() > 0);
+  // frozen boundary: its density never changes
+  bool frozen = solver.boundary_count() > 0;
+  for (std::size_t i = 0; i < solver.boundary_count(); ++i) frozen = frozen && solver.density(i) == 1000.0;
+  CHECK(frozen);
+  // and the user Euler step on the free particle
+  FreeParticleUser p;
+  EulerUser<double, 1> euler;
+  CHECK(euler.step(p) == 0.1);
+  CHECK(p.x_ == doctest::Approx(0.1));
+}
