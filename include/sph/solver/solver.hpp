@@ -34,6 +34,7 @@
 #include <sph/integrator/concepts.hpp>
 #include <sph/kernel/concepts.hpp>
 #include <sph/neighbour/cell_grid.hpp>
+#include <sph/solver/compaction.hpp>
 #include <sph/solver/monitor.hpp>
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/transport.hpp>
@@ -460,6 +461,8 @@ class Solver {
 
   // ---- the particle loops ----
 
+  using Buffer = detail::NeighbourBuffer<S>;
+
   /// Raw pointers to the arrays a pair loop reads for neighbour j.
   struct Source {
     std::array<const S*, D> x, v;
@@ -487,8 +490,12 @@ class Solver {
   template <class F>
   void parallel_over_cells(const std::vector<std::size_t>& cells, F&& f) const {
     const std::ptrdiff_t nc = std::ptrdiff_t(cells.size());
-#pragma omp parallel for schedule(dynamic, 8)
-    for (std::ptrdiff_t ci = 0; ci < nc; ++ci) f(cells[std::size_t(ci)]);
+#pragma omp parallel
+    {
+      Buffer buffer;
+#pragma omp for schedule(dynamic, 8)
+      for (std::ptrdiff_t ci = 0; ci < nc; ++ci) f(cells[std::size_t(ci)], &buffer);
+    }
   }
 
   /// Accumulators of one fluid particle's sums.
@@ -501,27 +508,21 @@ class Solver {
     S pairs = 0;
   };
 
-  /// Sums of fluid particle i over neighbours [jb, je) of group src (shifted by shift).
-  /// j_fluid: the neighbours are fluid (XSPH and density diffusion apply; SPS stress read).
+  /// Sums of fluid particle i over the packed neighbours in buf, from group src.
+  /// JFluid: the neighbours are fluid (XSPH and density diffusion apply; SPS stress read).
   template <bool JFluid>
-  void fluid_run(std::size_t i, const Source& src, std::size_t jb, std::size_t je,
-                 const Vector& shift, std::size_t self, FluidSums& out) const {
-    const S xi = x_[0][i] - shift[0], yi = x_[1][i] - shift[1];
-    const S zi = D == 3 ? x_[D - 1][i] - shift[D - 1] : S(0);
+  void fluid_pairs(std::size_t i, const Source& src, const Buffer& buf, std::size_t self,
+                   FluidSums& out) const {
     const S vxi = v_[0][i], vyi = v_[1][i], vzi = D == 3 ? v_[D - 1][i] : S(0);
     const S rhoi = rho_[i], pri = pr_[i];
     std::array<S, tau_size> taui{};
     if constexpr (uses_sps) {
       for (int k = 0; k < tau_size; ++k) taui[std::size_t(k)] = tau_[std::size_t(k)][i];
     }
-    const S r2max = radius_ * radius_;
     const S h = p_.h, eta2 = S(0.01) * p_.h * p_.h;
     const auto& kernel = c_.kernel;
     const auto& visc = c_.viscosity;
     const auto& dens = c_.density;
-    const S* sx = src.x[0];
-    const S* sy = src.x[1];
-    const S* sz = src.x[D - 1];
     const S* svx = src.v[0];
     const S* svy = src.v[1];
     const S* svz = src.v[D - 1];
@@ -531,11 +532,9 @@ class Solver {
     S r2_min = std::numeric_limits<S>::max();
 #pragma omp simd reduction(+ : ax, ay, az, dr, xx, xy, xz, pairs) reduction(max : mu_max) \
     reduction(min : r2_min)
-    for (std::size_t j = jb; j < je; ++j) {
-      const S rx = xi - sx[j], ry = yi - sy[j];
-      const S rz = D == 3 ? zi - sz[j] : S(0);
-      const S r2 = rx * rx + ry * ry + rz * rz;
-      const bool in = r2 < r2max;
+    for (int k = 0; k < buf.n; ++k) {
+      const std::size_t j = buf.j[k];
+      const S rx = buf.rx[k], ry = buf.ry[k], rz = buf.rz[k], r2 = buf.r2[k];
       const S r = std::sqrt(r2);
       const S fac = kernel.grad_factor(r);  // 0 beyond the support: no mask needed
       const S vx = vxi - svx[j], vy = vyi - svy[j];
@@ -580,9 +579,8 @@ class Solver {
         xy -= w * vy;
         xz -= w * vz;
       }
-      const S mu = in ? std::abs(h * vr / (r2 + eta2)) : S(0);
-      mu_max = std::max(mu_max, mu);
-      const bool other = in && j != self;
+      mu_max = std::max(mu_max, std::abs(h * vr / (r2 + eta2)));
+      const bool other = j != self;
       r2_min = std::min(r2_min, other ? r2 : std::numeric_limits<S>::max());
       pairs += other ? S(1) : S(0);
     }
@@ -607,10 +605,12 @@ class Solver {
     std::size_t closest = 0;
     const std::ptrdiff_t nc = std::ptrdiff_t(fluid_cells_.size());
     const S eps = S(c_.transport.epsilon());
+    const S r2max = radius_ * radius_;
 #pragma omp parallel
     {
       S t_amax2 = 0, t_mu = 0, t_r2 = std::numeric_limits<S>::max();
       double t_pairs = 0;
+      Buffer fluid_buf, bound_buf;
       std::size_t t_closest = 0;
 #pragma omp for schedule(dynamic, 8) nowait
       for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
@@ -632,13 +632,31 @@ class Solver {
         for (std::size_t k = fluid_bins_.begin(cell); k < fluid_bins_.end(cell); ++k) {
           const std::size_t i = nb_ + k;
           FluidSums s;
+          fluid_buf.n = 0;
+          bound_buf.n = 0;
           for (int r = 0; r < nruns; ++r) {
             const Run& run = runs[std::size_t(r)];
-            fluid_run<true>(i, fluid_src, run.fb, run.fe, run.shift, k, s);
-            if (run.bb != run.be) {
-              fluid_run<false>(i, bound_src, run.bb, run.be, run.shift, std::size_t(-1), s);
+            const S xi = x_[0][i] - run.shift[0], yi = x_[1][i] - run.shift[1];
+            const S zi = D == 3 ? x_[D - 1][i] - run.shift[D - 1] : S(0);
+            for (std::size_t j = run.fb; j < run.fe;) {
+              j = detail::compact_within<S, D>(xi, yi, zi, fluid_src.x[0], fluid_src.x[1],
+                                               fluid_src.x[D - 1], j, run.fe, r2max, fluid_buf);
+              if (fluid_buf.full()) {
+                fluid_pairs<true>(i, fluid_src, fluid_buf, k, s);
+                fluid_buf.n = 0;
+              }
+            }
+            for (std::size_t j = run.bb; j < run.be;) {
+              j = detail::compact_within<S, D>(xi, yi, zi, bound_src.x[0], bound_src.x[1],
+                                               bound_src.x[D - 1], j, run.be, r2max, bound_buf);
+              if (bound_buf.full()) {
+                fluid_pairs<false>(i, bound_src, bound_buf, std::size_t(-1), s);
+                bound_buf.n = 0;
+              }
             }
           }
+          fluid_pairs<true>(i, fluid_src, fluid_buf, k, s);
+          fluid_pairs<false>(i, bound_src, bound_buf, std::size_t(-1), s);
           const S acc[3] = {mass_ * s.ax + p_.gravity[0], mass_ * s.ay + p_.gravity[1],
                             D == 3 ? mass_ * s.az + p_.gravity[D - 1] : S(0)};
           a_[0][i] = acc[0];
@@ -686,7 +704,8 @@ class Solver {
     const S* fvy = v_[1].data() + nb_;
     const S* fvz = v_[D - 1].data() + nb_;
     const auto& kernel = c_.kernel;
-    parallel_over_cells(boundary_cells_, [&](std::size_t cell) {
+    const S r2max = radius_ * radius_;
+    parallel_over_cells(boundary_cells_, [&](std::size_t cell, Buffer* buffer) {
       struct Run {
         std::size_t jb, je;
         Vector shift;
@@ -699,22 +718,30 @@ class Solver {
                                      const std::size_t je = fluid_bins_.end(last);
                                      if (jb != je) runs[std::size_t(nruns++)] = Run{jb, je, shift};
                                    });
+      Buffer& buf = *buffer;
+      auto sweep = [&](S& dr) {
+#pragma omp simd reduction(+ : dr)
+        for (int k = 0; k < buf.n; ++k) {
+          const std::size_t j = buf.j[k];
+          const S fac = kernel.grad_factor(std::sqrt(buf.r2[k]));
+          const S vz = D == 3 ? fvz[j] * buf.rz[k] : S(0);
+          dr -= fac * (fvx[j] * buf.rx[k] + fvy[j] * buf.ry[k] + vz);
+        }
+        buf.n = 0;
+      };
       for (std::size_t i = boundary_bins_.begin(cell); i < boundary_bins_.end(cell); ++i) {
         S dr = 0;
+        buf.n = 0;
         for (int r = 0; r < nruns; ++r) {
           const Run& run = runs[std::size_t(r)];
           const S xi = x_[0][i] - run.shift[0], yi = x_[1][i] - run.shift[1];
           const S zi = D == 3 ? x_[D - 1][i] - run.shift[D - 1] : S(0);
-#pragma omp simd reduction(+ : dr)
-          for (std::size_t j = run.jb; j < run.je; ++j) {
-            const S rx = xi - fx[j], ry = yi - fy[j];
-            const S rz = D == 3 ? zi - fz[j] : S(0);
-            const S r2 = rx * rx + ry * ry + rz * rz;
-            const S fac = kernel.grad_factor(std::sqrt(r2));
-            const S vz = D == 3 ? fvz[j] : S(0);
-            dr -= fac * (fvx[j] * rx + fvy[j] * ry + vz * rz);
+          for (std::size_t j = run.jb; j < run.je;) {
+            j = detail::compact_within<S, D>(xi, yi, zi, fx, fy, fz, j, run.je, r2max, buf);
+            if (buf.full()) sweep(dr);
           }
         }
+        sweep(dr);
         drho_[i] = mass_ * dr;
       }
     });
@@ -727,7 +754,7 @@ class Solver {
     requires uses_sps
   {
     const S r2max = radius_ * radius_;
-    parallel_over_cells(fluid_cells_, [&](std::size_t cell) {
+    parallel_over_cells(fluid_cells_, [&](std::size_t cell, Buffer*) {
       const auto coords = grid_.coords_of_linear(cell);
       for (std::size_t k = fluid_bins_.begin(cell); k < fluid_bins_.end(cell); ++k) {
         const std::size_t i = nb_ + k;

@@ -1,0 +1,81 @@
+#pragma once
+/// Neighbour compaction, the first half of the two-phase pair loop: candidates from contiguous
+/// runs of a cell list are tested against the interaction radius, and those inside are packed
+/// (index, r_ij, |r_ij|^2) into a small per-thread buffer that the physics loop then sweeps with
+/// every vector lane doing useful work. With a cell edge of R + skin only about one candidate
+/// in seven is a neighbour, so testing cheaply and computing only on hits is what pays.
+#include <cstddef>
+#include <cstdint>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace sph::detail {
+
+/// Packed neighbours of one particle in one group (fluid or boundary).
+template <class S, int Capacity = 512>
+struct NeighbourBuffer {
+  static constexpr int capacity = Capacity;
+  /// Room kept free so that one vector of candidates can always be appended.
+  static constexpr int slack = 16;
+  alignas(64) std::uint32_t j[Capacity + slack];
+  alignas(64) S rx[Capacity + slack];
+  alignas(64) S ry[Capacity + slack];
+  alignas(64) S rz[Capacity + slack];
+  alignas(64) S r2[Capacity + slack];
+  int n = 0;
+  bool full() const { return n >= Capacity; }
+};
+
+/// Appends to buf every j in [jb, je) with |x_i - x_j|^2 < r2max; stops early (returning the
+/// first j not examined) when the buffer is full, so the caller can flush and resume.
+template <class S, int D, int C>
+inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S zi, const S* sx, const S* sy, const S* sz,
+                           std::size_t jb, std::size_t je, S r2max, NeighbourBuffer<S, C>& buf) {
+  std::size_t j = jb;
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<S, float>) {
+    const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
+    const __m512 vr2 = _mm512_set1_ps(r2max);
+    const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    for (; j < je && !buf.full(); j += 16) {
+      const std::size_t left = je - j;
+      const __mmask16 valid = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1);
+      const __m512 rx = _mm512_sub_ps(vx, _mm512_maskz_loadu_ps(valid, sx + j));
+      const __m512 ry = _mm512_sub_ps(vy, _mm512_maskz_loadu_ps(valid, sy + j));
+      __m512 r2 = _mm512_fmadd_ps(ry, ry, _mm512_mul_ps(rx, rx));
+      __m512 rz = _mm512_setzero_ps();
+      if constexpr (D == 3) {
+        rz = _mm512_sub_ps(vz, _mm512_maskz_loadu_ps(valid, sz + j));
+        r2 = _mm512_fmadd_ps(rz, rz, r2);
+      }
+      const __mmask16 hit = _mm512_mask_cmp_ps_mask(valid, r2, vr2, _CMP_LT_OQ);
+      const int n = buf.n;
+      _mm512_storeu_ps(buf.rx + n, _mm512_maskz_compress_ps(hit, rx));
+      _mm512_storeu_ps(buf.ry + n, _mm512_maskz_compress_ps(hit, ry));
+      _mm512_storeu_ps(buf.rz + n, _mm512_maskz_compress_ps(hit, rz));
+      _mm512_storeu_ps(buf.r2 + n, _mm512_maskz_compress_ps(hit, r2));
+      const __m512i idx = _mm512_add_epi32(_mm512_set1_epi32(int(j)), lane);
+      _mm512_storeu_si512(buf.j + n, _mm512_maskz_compress_epi32(hit, idx));
+      buf.n = n + __builtin_popcount(unsigned(hit));
+    }
+    return j < je ? j : je;
+  }
+#endif
+  for (; j < je && !buf.full(); ++j) {
+    const S rx = xi - sx[j], ry = yi - sy[j];
+    const S rz = D == 3 ? zi - sz[j] : S(0);
+    const S r2 = rx * rx + ry * ry + rz * rz;
+    const int n = buf.n;
+    buf.j[n] = std::uint32_t(j);
+    buf.rx[n] = rx;
+    buf.ry[n] = ry;
+    buf.rz[n] = rz;
+    buf.r2[n] = r2;
+    buf.n = n + (r2 < r2max ? 1 : 0);
+  }
+  return j;
+}
+
+}  // namespace sph::detail
