@@ -100,6 +100,12 @@ inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos
   init.boundary = sph::tank_walls(tank, dx, 2, true);
   const auto obstacle = sph::box_obstacle(box, dx, 2, true);
   init.boundary.insert(init.boundary.end(), obstacle.begin(), obstacle.end());
+  // Walls beside the still water start at its hydrostatic density, so the reservoir is at rest.
+  for (const auto& p : init.boundary) {
+    const bool wet = p[0] > S(water_x0) && p[2] < S(water_depth);
+    init.boundary_density.push_back(
+        wet ? sph::hydrostatic_density(eos, S(g), S(water_depth), p[2]) : S(rho0));
+  }
   return init;
 }
 

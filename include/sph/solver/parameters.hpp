@@ -25,13 +25,16 @@ struct SolverParameters {
 };
 
 /// The particles a scene starts from: fluid (with optional velocities and densities; rho0 and
-/// zero velocity by default) and fixed boundary particles.
+/// zero velocity by default) and fixed boundary particles (with optional densities, rho0 by
+/// default; give them the hydrostatic density of the water beside them so a tank starts at
+/// rest).
 template <std::floating_point S, int D>
 struct InitialParticles {
   std::vector<Vec<S, D>> fluid;
   std::vector<Vec<S, D>> fluid_velocity;
   std::vector<S> fluid_density;
   std::vector<Vec<S, D>> boundary;
+  std::vector<S> boundary_density;
 };
 
 }  // namespace sph

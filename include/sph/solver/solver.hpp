@@ -109,7 +109,10 @@ class Solver {
     nb_ = init.boundary.size();
     nf_ = init.fluid.size();
     allocate();
-    for (std::size_t k = 0; k < nb_; ++k) set_particle(k, init.boundary[k], Vector::Zero(), p_.rho0);
+    for (std::size_t k = 0; k < nb_; ++k) {
+      const S rho = init.boundary_density.empty() ? p_.rho0 : init.boundary_density[k];
+      set_particle(k, init.boundary[k], Vector::Zero(), rho);
+    }
     for (std::size_t k = 0; k < nf_; ++k) {
       const Vector vel = init.fluid_velocity.empty() ? Vector::Zero() : init.fluid_velocity[k];
       const S rho = init.fluid_density.empty() ? p_.rho0 : init.fluid_density[k];
@@ -361,6 +364,14 @@ class Solver {
     detail::require(init.fluid_density.empty() || init.fluid_density.size() == init.fluid.size(),
                     "fluid_density size", init.fluid_density.size(),
                     "must be 0 or the fluid particle count");
+    detail::require(init.boundary_density.empty() ||
+                        init.boundary_density.size() == init.boundary.size(),
+                    "boundary_density size", init.boundary_density.size(),
+                    "must be 0 or the boundary particle count");
+    for (std::size_t k = 0; k < init.boundary_density.size(); ++k) {
+      detail::require_positive("boundary_density[" + std::to_string(k) + "]",
+                               init.boundary_density[k]);
+    }
     detail::require(init.fluid.size() + init.boundary.size() < (std::size_t(1) << 31),
                     "particle count", init.fluid.size() + init.boundary.size(), "must be < 2^31");
     const auto& dom = p_.domain;
