@@ -2,8 +2,10 @@
 // the solver-style sorted cell sweep over SoA arrays, nanoflann's KD-tree and the O(N^2) brute
 // force, on 3D uniform random points with about 60 neighbours per particle within the radius.
 //
-//   build/bench/bench_neighbour                              # full run, about a minute
-//   build/bench/bench_neighbour --benchmark_min_time=0.01    # quick run, a few seconds
+//   build/bench/bench_neighbour                              # full run, about 40 s of CPU
+//   build/bench/bench_neighbour --benchmark_min_time=0.01    # quick run, about 11 s of CPU
+//
+// Results and their discussion: docs/neighbour-search.md.
 //
 // Counters: pairs_per_s counts the pair visits each loop makes (unordered pairs for
 // for_each_pair and brute force, ordered pairs i->j for the sorted sweep and nanoflann, self

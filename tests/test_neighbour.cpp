@@ -359,6 +359,51 @@ TEST_CASE_TEMPLATE("CellList matches BruteForce on lattices with particles on ce
   }
 }
 
+TEST_CASE_TEMPLATE("CellList finds pairs just inside the radius across cell borders", T,
+                   SPH_NEIGHBOUR_CONFIGS) {
+  // Particles a few ulps either side of cell borders, each with partners a few ulps less than
+  // R away along axis 0: the pairs whose computed distance is below R must all be found, even
+  // where the domain is an exact multiple of R and rounding blurs which cell a particle is in.
+  using S = typename T::scalar;
+  constexpr int D = T::dim;
+  std::mt19937 rng(41);
+  for (const S radius : {S(0.1), S(0.3), S(1) / S(3), S(2.07215), S(0.0269436)}) {
+    for (const int cells_per_axis : {4, 7, 20}) {
+      for (const unsigned mask : {0u, 1u}) {
+        const S lo0 = S(-0.37) * radius * S(cells_per_axis);
+        sph::Vec<S, D> lo = sph::Vec<S, D>::Constant(lo0);
+        sph::Vec<S, D> extent = sph::Vec<S, D>::Constant(S(cells_per_axis) * radius);
+        const auto domain = make_domain<S, D>(lo, extent, mask);
+        sph::CellList<S, D> probe(radius, domain);
+        const auto& grid = probe.grid();
+        Points<S, D> points;
+        std::uniform_int_distribution<int> border(0, grid.cells(0));
+        for (int t = 0; t < 16; ++t) {
+          const S b = std::min(domain.lo[0] + S(border(rng)) * grid.cell_size(0), domain.hi[0]);
+          for (int u = -2; u <= 2; ++u) {
+            S x = b;
+            for (int q = 0; q < std::abs(u); ++q) x = std::nextafter(x, u < 0 ? S(-1e30) : S(1e30));
+            S ahead = x + radius, behind = x - radius;
+            for (int q = 0; q < t % 4; ++q) {
+              ahead = std::nextafter(ahead, S(-1e30));
+              behind = std::nextafter(behind, S(1e30));
+            }
+            for (const S c : {x, ahead, behind}) {
+              if (!(c >= domain.lo[0] && c <= domain.hi[0])) continue;
+              sph::Vec<S, D> p = sph::Vec<S, D>::Constant(domain.lo[1] + S(0.5) * grid.cell_size(1));
+              p[0] = c;
+              points.push_back(p);
+            }
+          }
+        }
+        compare_in_domain(radius, domain, points,
+                          "borders, radius " + std::to_string(radius) + ", " +
+                              std::to_string(cells_per_axis) + " radii, " + mask_name(mask));
+      }
+    }
+  }
+}
+
 TEST_CASE_TEMPLATE("CellList matches BruteForce on clustered sets", T, SPH_NEIGHBOUR_CONFIGS) {
   using S = typename T::scalar;
   constexpr int D = T::dim;

@@ -57,6 +57,12 @@ TEST_CASE(
   init.boundary = sph::tank_walls(tank, dx, 3, true);
   for (const auto& p : init.fluid)
     init.fluid_density.push_back(sph::hydrostatic_density(eos, g, H, p[1]));
+  // The walls start at the hydrostatic density of their depth too (p = 0 above the water), so
+  // that the start is close to equilibrium; at rho0 they would have p = 0 under a bottom
+  // pressure of rho0 g H, the column would fall onto them and ring (-9 % to +14 % at mid depth
+  // in the second half, not damped by alpha = 0.1 within 1 s).
+  for (const auto& p : init.boundary)
+    init.boundary_density.push_back(sph::hydrostatic_density(eos, g, H, std::min(p[1], H)));
 
   sph::SolverParameters<S, D> par;
   par.dx = dx;
@@ -79,15 +85,6 @@ TEST_CASE(
   const std::size_t nf0 = solver.fluid_count();
   const S m0 = solver.mass();
   REQUIRE(nf0 == init.fluid.size());
-
-  // The walls start at the hydrostatic density of their depth too (p = 0 above the water), so
-  // that the start is close to equilibrium; at rho0 they would have p = 0 under a bottom
-  // pressure of rho0 g H, the column would fall onto them and ring (-9 % to +14 % at mid depth
-  // in the second half, not damped by alpha = 0.1 within 1 s). InitialParticles has no boundary
-  // densities, so they are written through the integrator's view of the state (rho()).
-  for (std::size_t i = 0; i < solver.boundary_count(); ++i) {
-    solver.rho()[i] = sph::hydrostatic_density(eos, g, H, std::min(solver.position(i)[1], H));
-  }
 
   // Free surface: the mean height of the top layer of particles plus dx/2 (each particle stands
   // for a dx x dx cell; at t = 0 this gives exactly H). Pressure at a depth fraction f: the mean
@@ -192,31 +189,41 @@ S poiseuille_series(S y, S t, S F, S L, S nu) {
   return v;
 }
 
-/// The Poiseuille set-up of Morris et al. (1997): plates at y = 0 and y = L (the builders'
-/// convention: fluid rows at (k + 1/2) dx, k = 0..rows-1, wall rows at -(l + 1/2) dx and
-/// L + (l + 1/2) dx), periodic along x, at rest at t = 0, body force F along x.
+/// The Poiseuille set-up of Morris et al. (1997): plates at y = 0 and y = L = n dx, periodic
+/// along x, at rest at t = 0, body force F along x. The wall particle rows lie ON the plates
+/// and outside them (y = 0, -dx, -2dx and L, L + dx, L + 2dx), the fluid rows at y = k dx,
+/// k = 1..n-1 (the SPHysics set-up for this case): the fluid-wall spacing is dx, so the mass
+/// rho0 dx^2 matches the lattice everywhere, and the zero velocity of the wall particles puts
+/// the no-slip plane on the plates. (With the builders' convention, walls at -(l + 1/2) dx, it
+/// lies on the first wall row, dx/2 outside each plate: +5 % of vmax at n = 40.)
 struct Poiseuille {
   static constexpr S L = 1e-3, nu = 1e-6, rho0 = 1000, F = 1e-4;
-  static constexpr S hdx = 1.3;       // h / dx, as in the other tests (SPHysics)
-  static constexpr int layers = 3;    // 3 dx > 2 h = 2.6 dx: full kernel support beyond the plates
-  static constexpr int columns = 12;  // periodic length 12 dx > 3 (2 h + skin) = 8.2 dx
+  // h = 1.5 dx with Wendland C2: there its second moment on the lattice,
+  // -sum_b V_b y_ab^2 (dW/dr)/r, is 0.997 of the continuum's (0.974 at 1.3 dx, 0.994 at 1.7 dx,
+  // 0.999 at 2 dx), so the lattice Laplacian is nearly exact; a wider kernel reaches more rows of
+  // zero-velocity wall particles (see discrete_steady) and the profile gets worse (measured at
+  // n = 40: 2.4 % at 1.5 dx, 3.4 % at 1.7 dx, 3.7 % at 2 dx; Wendland C4: 2.9 %, 2.7 %, 3.4 %).
+  static constexpr S hdx = 1.5;
+  static constexpr int layers = 3;    // down to 2 dx below the plate: 2 h beyond the first fluid row
+  static constexpr int columns = 12;  // periodic length 12 dx > 3 (2 h + skin) = 9.45 dx
   static constexpr S vmax = F * L * L / (8 * nu);  // 1.25e-5 m/s, Re = vmax L / nu = 0.0125
   using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::LaminarViscosity<S>,
                           sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
 
-  int rows;
-  S dx = L / rows, h = hdx * dx;
+  int n;  // L = n dx; n - 1 fluid rows
+  S dx = L / n, h = hdx * dx;
   // c0 = 40 vmax: Mach 0.025, density fluctuations ~ Ma^2 ~ 1e-3; the step stays the viscous
-  // one (0.125 h^2 / nu = 1.3e-4 s at dx = L/40, against 0.2 h / c0 = 1.3e-2 s), so a larger
+  // one (0.125 h^2 / nu = 4.4e-5 s at dx = L/80, against 0.2 h / c0 = 7.5e-3 s), so a larger
   // c0 than ~10 vmax costs nothing.
   S c0 = 40 * vmax;
 
   Sol make() const {
     const S Lx = columns * dx;
     sph::InitialParticles<S, D> init;
-    init.fluid = sph::fill_box(sph::Box<S, D>{{0, 0}, {Lx, L}}, dx);
-    init.boundary = sph::fill_box(sph::Box<S, D>{{0, -layers * dx}, {Lx, 0}}, dx);
-    for (const auto& p : sph::fill_box(sph::Box<S, D>{{0, L}, {Lx, L + layers * dx}}, dx)) {
+    init.fluid = sph::fill_box(sph::Box<S, D>{{0, dx / 2}, {Lx, L - dx / 2}}, dx);
+    init.boundary = sph::fill_box(sph::Box<S, D>{{0, -(layers - 0.5) * dx}, {Lx, dx / 2}}, dx);
+    for (const auto& p :
+         sph::fill_box(sph::Box<S, D>{{0, L - dx / 2}, {Lx, L + (layers - 0.5) * dx}}, dx)) {
       init.boundary.push_back(p);
     }
     sph::SolverParameters<S, D> par;
@@ -237,31 +244,32 @@ struct Poiseuille {
                par, init);
   }
 
-  /// Mean vx of the fluid particles in `rows` bins of width dx across the channel.
+  /// Mean vx of the fluid particles of each row k = 1..n-1 (entry k - 1), a particle counted in
+  /// the row nearest to it.
   std::vector<S> profile(const Sol& s) const {
-    std::vector<S> sum(std::size_t(rows), 0);
-    std::vector<int> n(std::size_t(rows), 0);
+    std::vector<S> sum(std::size_t(n - 1), 0);
+    std::vector<int> count(std::size_t(n - 1), 0);
     const auto [fb, fe] = s.fluid_range();
     for (std::size_t i = fb; i < fe; ++i) {
-      const int b = std::clamp(int(std::floor(s.position(i)[1] / dx)), 0, rows - 1);
-      sum[std::size_t(b)] += s.velocity(i)[0];
-      ++n[std::size_t(b)];
+      const int k = std::clamp(int(std::lround(s.position(i)[1] / dx)), 1, n - 1);
+      sum[std::size_t(k - 1)] += s.velocity(i)[0];
+      ++count[std::size_t(k - 1)];
     }
-    for (std::size_t b = 0; b < sum.size(); ++b) sum[b] = n[b] > 0 ? sum[b] / n[b] : S(0);
+    for (std::size_t b = 0; b < sum.size(); ++b) sum[b] = count[b] > 0 ? sum[b] / count[b] : S(0);
     return sum;
   }
 
-  /// Largest |profile - series| / vmax over the bins (at the bin centres).
+  /// Largest |profile - series| / vmax over the rows (at the rows' lattice heights).
   S series_error(const Sol& s, bool print) const {
     const auto v = profile(s);
     S worst = 0;
-    for (int b = 0; b < rows; ++b) {
-      const S y = (b + 0.5) * dx;
+    for (int k = 1; k < n; ++k) {
+      const S y = k * dx;
       const S ref = poiseuille_series(y, S(s.time()), F, L, nu);
-      worst = std::max(worst, std::abs(v[std::size_t(b)] - ref) / vmax);
-      if (print && (b % 4 == 0 || b == rows / 2)) {
-        MESSAGE("  y/L = " << y / L << ": v/vmax = " << v[std::size_t(b)] / vmax << ", series "
-                           << ref / vmax);
+      worst = std::max(worst, std::abs(v[std::size_t(k - 1)] - ref) / vmax);
+      if (print && (k % (n / 10) == 1 || k == n / 2)) {
+        MESSAGE("  y/L = " << y / L << ": v/vmax = " << v[std::size_t(k - 1)] / vmax
+                           << ", series " << ref / vmax);
       }
     }
     return worst;
@@ -275,19 +283,16 @@ struct Poiseuille {
   /// others as a line of density 1/dx) and the density uniform. Then the acceleration of row k is
   /// F + sum_j K(y_k - y_j) (v_k - v_j), K(dy) = 2 nu dx int fac(r) r^2 / (r^2 + eta^2) dx',
   /// fac = (dW/dr) / r, and the steady rows solve a linear system. aligned: rows in line (no
-  /// averaging), the other extreme of the x offsets.
+  /// averaging), the other extreme of the x offsets. Entry k - 1 is row k.
   std::vector<S> discrete_steady(bool aligned) const {
-    const S alpha = S(7) / (4 * std::numbers::pi_v<S> * h * h), eta2 = S(0.01) * h * h;
-    auto fac = [&](S r) {
-      const S t = std::max(1 - r / (2 * h), S(0));
-      return -5 * alpha / (h * h) * t * t * t;
-    };
+    const Kernel kernel(h);
+    const S eta2 = S(0.01) * h * h;
     auto coupling = [&](S dy) {
       S sum = 0;
       if (aligned) {
-        for (int n = -4; n <= 4; ++n) {
-          const S r2 = n * n * dx * dx + dy * dy;
-          sum += 2 * nu * dx * dx * fac(std::sqrt(r2)) * r2 / (r2 + eta2);
+        for (int m = -4; m <= 4; ++m) {
+          const S r2 = m * m * dx * dx + dy * dy;
+          if (r2 < 4 * h * h) sum += 2 * nu * dx * dx * kernel.grad_factor(std::sqrt(r2)) * r2 / (r2 + eta2);
         }
         return sum;
       }
@@ -296,58 +301,66 @@ struct Poiseuille {
       for (int k = 0; k <= m; ++k) {
         const S x = -half + 2 * half * k / m, r2 = x * x + dy * dy;
         const S w = (k == 0 || k == m) ? 1 : (k % 2 ? 4 : 2);
-        sum += w * fac(std::sqrt(r2)) * r2 / (r2 + eta2);
+        sum += w * kernel.grad_factor(std::sqrt(r2)) * r2 / (r2 + eta2);
       }
       return 2 * nu * dx * sum * (2 * half / m) / 3;
     };
     std::vector<S> y_all;
-    for (int k = 0; k < rows; ++k) y_all.push_back((k + 0.5) * dx);
+    for (int k = 1; k < n; ++k) y_all.push_back(k * dx);
     for (int l = 0; l < layers; ++l) {
-      y_all.push_back(-(l + 0.5) * dx);
-      y_all.push_back(L + (l + 0.5) * dx);
+      y_all.push_back(-l * dx);
+      y_all.push_back(L + l * dx);
     }
     // A v = -F; A is diagonally dominant (the wall rows add to the diagonal only), so Gaussian
     // elimination without pivoting is stable.
-    const std::size_t n = std::size_t(rows);
-    std::vector<S> A(n * n, 0), v(n, -F);
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t m = std::size_t(n - 1);
+    std::vector<S> A(m * m, 0), v(m, -F);
+    for (std::size_t i = 0; i < m; ++i) {
       for (std::size_t j = 0; j < y_all.size(); ++j) {
         const S dy = y_all[i] - y_all[j];
         if (std::abs(dy) < dx / 2 || std::abs(dy) >= 2 * h) continue;
         const S k = coupling(dy);
-        A[i * n + i] += k;
-        if (j < n) A[i * n + j] -= k;
+        A[i * m + i] += k;
+        if (j < m) A[i * m + j] -= k;
       }
     }
-    for (std::size_t c = 0; c < n; ++c) {
-      for (std::size_t r = c + 1; r < n; ++r) {
-        const S f = A[r * n + c] / A[c * n + c];
-        for (std::size_t k = c; k < n; ++k) A[r * n + k] -= f * A[c * n + k];
+    for (std::size_t c = 0; c < m; ++c) {
+      for (std::size_t r = c + 1; r < m; ++r) {
+        const S f = A[r * m + c] / A[c * m + c];
+        for (std::size_t k = c; k < m; ++k) A[r * m + k] -= f * A[c * m + k];
         v[r] -= f * v[c];
       }
     }
-    for (std::size_t c = n; c-- > 0;) {
-      for (std::size_t k = c + 1; k < n; ++k) v[c] -= A[c * n + k] * v[k];
-      v[c] /= A[c * n + c];
+    for (std::size_t c = m; c-- > 0;) {
+      for (std::size_t k = c + 1; k < m; ++k) v[c] -= A[c * m + k] * v[k];
+      v[c] /= A[c * m + c];
     }
     return v;
   }
+
+  /// Largest |model - series| / vmax of the steady discrete model.
+  S model_error() const {
+    const auto v = discrete_steady(false);
+    S worst = 0;
+    for (int k = 1; k < n; ++k) {
+      const S ref = F * k * dx * (L - k * dx) / (2 * nu);
+      worst = std::max(worst, std::abs(v[std::size_t(k - 1)] - ref) / vmax);
+    }
+    return worst;
+  }
 };
 
-// Target NOT met (docs/validation.md): at dx = L/40 the steady profile is 9.5 % of vmax above the
-// series solution at mid channel (measured max |v - v_series| / vmax = 0.0953; transient: 0.017
-// at t = 0.0225 s, 0.025 at 0.045 s, 0.040 at 0.1125 s). The cause is the discretisation, not
-// the code (see the next test case): the zero-velocity dynamic wall rows put the no-slip plane
-// on the first wall row, dx/2 outside each wall (channel effectively L + dx wide: +5.1 %), and the
-// Lo & Shao operator on this lattice (h = 1.3 dx, eta^2 = 0.01 h^2) gives 0.963 of the Laplacian
-// (+3.8 %). Run with --no-skip.
-TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris et al. (1997)" *
-          doctest::skip()) {
+// dx = L/80, h = 1.5 dx (Wendland C2), wall rows on the plates. Measured (docs/validation.md):
+// steady, t = 1 s: 0.0197 of vmax at mid channel; the transient at t = 0.045, 0.1125, 0.25 s:
+// 0.0024, 0.0054, 0.0136. What is left is the discretisation: the eta^2 = 0.01 h^2 of the Lo &
+// Shao term and the lattice give 0.984 of the Laplacian (+1.6 %), the zero-velocity wall rows
+// below the plate the rest (0.4 % at L/80, 0.8 % at L/40).
+TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris et al. (1997)") {
   const auto t0 = std::chrono::steady_clock::now();
-  const Poiseuille setup{40};  // dx = L / 40
+  const Poiseuille setup{80};  // dx = L / 80
   auto solver = setup.make();
-  // Transient, at t = 0.0225, 0.045 and 0.1125 s (L^2/nu = 1 s): within 2 % of vmax too.
-  for (const double t_mid : {0.0225, 0.045, 0.1125}) {
+  // Transient (L^2/nu = 1 s): within 2 % of vmax too, the tolerance of the steady state.
+  for (const double t_mid : {0.045, 0.1125, 0.25}) {
     require_stable(solver.run_until(t_mid, 100000, [](auto&) {}));
     const S err = setup.series_error(solver, false);
     MESSAGE("Poiseuille t = " << solver.time() << " s: max |v - v_series| / vmax = " << err);
@@ -357,41 +370,45 @@ TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris 
   // 32/pi^3 exp(-pi^2) = 5e-5 of vmax.
   require_stable(solver.run_until(1.0, 100000, [](auto&) {}));
   const S err = setup.series_error(solver, true);
-  MESSAGE("Poiseuille steady (t = " << solver.time() << " s, " << solver.counters().steps
-                                    << " steps, dt = " << solver.last_time_step()
-                                    << " s): max |v - v_series| / vmax = " << err << "; wall "
-                                    << seconds_since(t0) << " s");
-  // 2 % of the maximum at every bin: the target of the validation issue.
+  MESSAGE("Poiseuille steady, dx = L/" << setup.n << ", h = " << Poiseuille::hdx << " dx (t = "
+                                       << solver.time() << " s, " << solver.counters().steps
+                                       << " steps, dt = " << solver.last_time_step()
+                                       << " s): max |v - v_series| / vmax = " << err
+                                       << " (steady discrete model: " << setup.model_error()
+                                       << "); wall " << seconds_since(t0) << " s");
+  // 2 % of the maximum at every row: the target of the validation issue.
   CHECK(err <= 0.02);
-  CHECK(solver.fluid_count() == std::size_t(setup.rows * Poiseuille::columns));
+  CHECK(solver.fluid_count() == std::size_t((setup.n - 1) * Poiseuille::columns));
 }
 
 // Verification of the code rather than of the model: the steady state the solver reaches is
 // the one of its discrete equations (Poiseuille::discrete_steady), computed here without it.
 TEST_CASE("validation 2D: Poiseuille steady state is that of the discrete laminar operator") {
   const auto t0 = std::chrono::steady_clock::now();
-  const Poiseuille setup{20};  // dx = L / 20, cheap: 1900 steps
+  const Poiseuille setup{20};  // dx = L / 20, cheap
   auto solver = setup.make();
   require_stable(solver.run_until(1.0, 100000, [](auto&) {}));
   const auto v = setup.profile(solver);
   const auto model = setup.discrete_steady(false), aligned = setup.discrete_steady(true);
   S worst = 0, spread = 0, series = 0;
-  for (int b = 0; b < setup.rows; ++b) {
-    const auto k = std::size_t(b);
-    worst = std::max(worst, std::abs(v[k] - model[k]) / Poiseuille::vmax);
-    spread = std::max(spread, std::abs(aligned[k] - model[k]) / Poiseuille::vmax);
-    const S y = (b + 0.5) * setup.dx;
-    series = std::max(series, std::abs(v[k] - poiseuille_series(y, 1.0, Poiseuille::F,
+  for (int k = 1; k < setup.n; ++k) {
+    const auto b = std::size_t(k - 1);
+    worst = std::max(worst, std::abs(v[b] - model[b]) / Poiseuille::vmax);
+    spread = std::max(spread, std::abs(aligned[b] - model[b]) / Poiseuille::vmax);
+    const S y = k * setup.dx;
+    series = std::max(series, std::abs(v[b] - poiseuille_series(y, 1.0, Poiseuille::F,
                                                                 Poiseuille::L, Poiseuille::nu)) /
                                   Poiseuille::vmax);
   }
-  MESSAGE("Poiseuille dx = L/20, t = 1 s: max |v - v_discrete| / vmax = "
-          << worst << " (aligned-row model differs by " << spread
-          << "); max |v - v_series| / vmax = " << series << "; wall " << seconds_since(t0) << " s");
+  MESSAGE("Poiseuille dx = L/20, t = 1 s, " << solver.counters().steps
+                                            << " steps: max |v - v_discrete| / vmax = " << worst
+                                            << " (aligned-row model differs by " << spread
+                                            << "); max |v - v_series| / vmax = " << series
+                                            << "; wall " << seconds_since(t0) << " s");
   // 0.5 % of vmax: the model's idealisations are each an order of magnitude smaller (the x
-  // offsets of the rows: aligned against averaged rows, printed above, ~5e-4; compressibility
-  // ~ Ma^2 = 6e-4), and 0.5 % is 30 times smaller than the discretisation error the model
-  // explains (~15 % at dx = L/20).
+  // offsets of the rows: aligned against averaged rows, printed above, 6e-4; compressibility
+  // ~ Ma^2 = 6e-4), and 0.5 % is 7 times smaller than the discretisation error the model
+  // explains (3.4 % of vmax at dx = L/20; measured: the SPH profile is within 7e-4 of it).
   CHECK(spread <= 0.005);
   CHECK(worst <= 0.005);
 }

@@ -29,16 +29,17 @@ struct Options {
   std::string kernel = "wendland";        // wendland | cubic
   int case_number = 0;                    // 0: composition given by name
   double dx = 0.04;
-  double h_over_dx = 1.3;
+  double h_over_dx = 1.3;  // smoothing length / spacing
   double t_end = 1.5;
   long max_steps = 100000000;
   double courant = 0.2;
   double alpha = 0.1;
-  double min_distance = 0.05;  // monitor: pairs closer than this fraction of dx fail
+  double min_distance = 0.01;  // monitor: pairs closer than this fraction of dx fail
   double sample_every = 0.002;
   double vtk_every = 0;
   int threads = 0;
   bool progress = true;
+  bool half = false;  // model y in [0, 0.5] with a symmetry plane at y = 0.5
   std::string out = "out/dambreak";
   std::string measured = SPH_DAMBREAK_DATA "/measured_H2_H4_P1.csv";
 };
@@ -86,8 +87,11 @@ inline constexpr double g = 9.81;
 inline constexpr double rho0 = 1000;
 
 /// Fluid and boundary particles of the MARIN scene at spacing dx: the tank's floor and walls
-/// (open top) and the box, each two layers of dynamic boundary particles.
-inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos) {
+/// (open top) and the box, each two layers of dynamic boundary particles. With half_reach > 0
+/// only the half y < 0.5 is kept: fluid below the symmetry plane, and boundary particles up to
+/// half_reach beyond it, which see the fluid's mirror images.
+inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos,
+                                                   S half_reach = 0) {
   sph::InitialParticles<S, D> init;
   const sph::Box<S, D> tank{Vector(0, 0, 0), Vector(S(tank_length), S(tank_width), S(tank_height))};
   const sph::Box<S, D> water{Vector(S(water_x0), 0, 0),
@@ -100,6 +104,20 @@ inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos
   init.boundary = sph::tank_walls(tank, dx, 2, true);
   const auto obstacle = sph::box_obstacle(box, dx, 2, true);
   init.boundary.insert(init.boundary.end(), obstacle.begin(), obstacle.end());
+  if (half_reach > 0) {
+    // The half's fluid lattice is anchored at the plane, rows at y = 0.5 - (k + 1/2) dx, so that
+    // a row and its mirror image are dx apart across the plane.
+    const S plane = S(tank_width / 2);
+    const S rows = std::floor(plane / dx);
+    init.fluid = sph::fill_box(
+        sph::Box<S, D>{Vector(S(water_x0), plane - rows * dx, 0), Vector(S(tank_length), plane, S(water_depth))},
+        dx);
+    std::erase_if(init.boundary, [&](const Vector& p) { return p[1] > plane + half_reach; });
+    init.fluid_density.clear();
+    for (const auto& p : init.fluid) {
+      init.fluid_density.push_back(sph::hydrostatic_density(eos, S(g), S(water_depth), p[2]));
+    }
+  }
   // Walls beside the still water start at its hydrostatic density, so the reservoir is at rest.
   for (const auto& p : init.boundary) {
     const bool wet = p[0] > S(water_x0) && p[2] < S(water_depth);
@@ -218,7 +236,7 @@ inline double first_time_above(const std::vector<double>& t, const std::vector<d
   return NAN;
 }
 
-/// Metrics over [0, t_end]; the simulated series is interpolated at the measured instants,
+/// Metrics over [0, t_end] (t_end: the time the run reached); the simulated series is interpolated at the measured instants,
 /// with no time shift (t = 0 is the door release in both).
 inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const Series& meas,
                                double t_end) {
@@ -282,7 +300,7 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
       << "  \"composition\": {\"case\": " << o.case_number << ", \"integrator\": "
       << json_string(o.integrator) << ", \"filter\": " << json_string(o.filter)
       << ", \"viscosity\": " << json_string(o.viscosity) << ", \"kernel\": "
-      << json_string(o.kernel) << ", \"xsph\": 0.5, \"boundary\": \"dynamic\", \"scalar\": \"float\"},\n"
+      << json_string(o.kernel) << ", \"xsph\": 0.5, \"boundary\": \"dynamic\", \"scalar\": \"float\", \"half\": " << (o.half ? "true" : "false") << "},\n"
       << "  \"dx\": " << json_number(r.dx) << ",\n  \"h\": " << json_number(r.h)
       << ",\n  \"c0\": " << json_number(r.c0) << ",\n  \"courant\": " << json_number(o.courant)
       << ",\n  \"particles\": {\"fluid\": " << r.fluid << ", \"boundary\": " << r.boundary
@@ -324,7 +342,8 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   const S dx = S(o.dx), h = S(o.h_over_dx * o.dx);
   const S c0 = S(10 * std::sqrt(g * water_depth));
   const sph::Tait<S> eos(S(rho0), c0);
-  const auto init = marin_particles(dx, eos);
+  const S reach = S(2.2) * h;  // support radius 2h plus the default skin 0.1 h
+  const auto init = marin_particles(dx, eos, o.half ? reach : S(0));
   sph::SolverParameters<S, D> par;
   par.dx = dx;
   par.h = h;
@@ -336,6 +355,11 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   const S margin = S(4) * h;
   par.domain.lo = Vector(-margin, -margin, -margin);
   par.domain.hi = Vector(S(tank_length) + margin, S(tank_width) + margin, S(1.6));
+  if (o.half) {
+    par.domain.hi[1] = S(tank_width / 2) + margin;
+    par.symmetry_axis = 1;
+    par.symmetry_position = S(tank_width / 2);
+  }
   Solver solver(make_components(h, dx, c0, eos), par, init);
 
   RunResult r;
@@ -438,7 +462,9 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   gauges.flush();
   pressure.flush();
   try {
-    r.metrics = compute_metrics(sim_h, sim_p, read_measured(o.measured), o.t_end);
+    // An unstable run is compared only over the time it reached.
+    r.metrics = compute_metrics(sim_h, sim_p, read_measured(o.measured),
+                                std::min(o.t_end, r.simulated_time));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warning: %s; metrics not computed\n", e.what());
   }

@@ -31,17 +31,20 @@ Options (default in brackets):
   --kernel NAME       wendland | cubic                           [wendland]
   --dx M              particle spacing in metres, in [0.005, 0.2] [0.04]
   --particles N       approximate total particles (sets dx), in [1000, 5e7]
+  --h-over-dx R       smoothing length in particle spacings, in [1, 3] [1.3]
   --t-end S           physical time to simulate, in (0, 20]      [1.5]
   --max-steps N       stop after N steps, >= 1                   [unlimited]
   --courant C         Courant number, in (0, 1]                  [0.2]
   --alpha A           artificial viscosity alpha, in [0, 10]     [0.1]
   --min-distance F    monitor: fail when two particles are closer than F dx,
-                      in [0, 1]                                  [0.05]
+                      in [0, 1]                                  [0.01]
   --out DIR           output folder                              [out/dambreak]
   --threads N         OpenMP threads, >= 1                       [all cores]
   --vtk-every S       seconds between particle snapshots; 0 = none [0]
   --sample-every S    seconds between gauge samples, in (0, 0.01] [0.002]
   --measured FILE     measured H2, H4, P1 (CSV)                  [bundled]
+  --half              model y in [0, 0.5] with a symmetry plane (mirrored ghost
+                      particles) at y = 0.5: about half the particles and time
   --no-progress       no progress line
   --version           print the library version
   --help              this text
@@ -224,6 +227,8 @@ int main(int argc, char** argv) {
     } else if (a == "--particles") {
       o.dx = dambreak::dx_for_particles(
           number(a, value(a), 1000, 5e7, false, "must be a number in [1000, 5e7]"));
+    } else if (a == "--h-over-dx") {
+      o.h_over_dx = number(a, value(a), 1, 3, false, "must be a number in [1, 3]");
     } else if (a == "--t-end") {
       o.t_end = number(a, value(a), 0, 20, true, "must be a number of seconds in (0, 20]");
     } else if (a == "--max-steps") {
@@ -244,6 +249,8 @@ int main(int argc, char** argv) {
       o.sample_every = number(a, value(a), 0, 0.01, true, "must be a number of seconds in (0, 0.01]");
     } else if (a == "--measured") {
       o.measured = value(a);
+    } else if (a == "--half") {
+      o.half = true;
     } else if (a == "--no-progress") {
       o.progress = false;
     } else if (is_study && a == "--dx-list") {

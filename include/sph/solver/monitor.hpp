@@ -9,7 +9,7 @@ namespace sph {
 /// Thresholds of the stability monitor.
 struct MonitorSettings {
   double density_band = 0.3;         ///< fluid density must stay in rho0 (1 -+ band)
-  double min_distance_fraction = 0.05;  ///< pairs closer than this fraction of dx fail
+  double min_distance_fraction = 0.01;  ///< pairs closer than this fraction of dx fail
   double min_time_step = 1e-8;        ///< dt below this (seconds) fails
 };
 

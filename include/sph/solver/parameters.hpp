@@ -22,6 +22,10 @@ struct SolverParameters {
   S skin = -1;                              ///< neighbour-search skin [m]; < 0: 0.1 h
   Domain<S, D> domain{};                    ///< particles must stay inside; periodic axes wrap
   MonitorSettings monitor{};                ///< stability checks
+  /// A symmetry plane x[symmetry_axis] = symmetry_position (-1: none): the fluid on its low
+  /// side sees mirrored ghost particles across it, so a symmetric scene may model half.
+  int symmetry_axis = -1;
+  S symmetry_position = 0;
 };
 
 /// The particles a scene starts from: fluid (with optional velocities and densities; rho0 and

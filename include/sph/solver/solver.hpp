@@ -144,6 +144,7 @@ class Solver {
   /// d rho/dt, dv/dt and V for every particle at the current state.
   void evaluate_rates() {
     ++counters_.evaluations;
+    refresh_ghosts();
     update_pressure_terms();
     if constexpr (uses_sps) sps_pass();
     fluid_pass();
@@ -239,6 +240,7 @@ class Solver {
         };
         sum_group(fluid_bins_, nb_);
         if (nb_ > 0) sum_group(boundary_bins_, 0);
+        if (ng_ > 0) sum_group(ghost_bins_, nb_ + nf_);
         double rho_new = b[0] / A(0, 0);
         if (mls) {
           const Eigen::LDLT<Eigen::Matrix<double, M, M>> ldlt(A);
@@ -304,6 +306,7 @@ class Solver {
     };
     if (nb_ > 0) visit(boundary_bins_, 0);
     if (nf_ > 0) visit(fluid_bins_, nb_);
+    if (ng_ > 0) visit(ghost_bins_, nb_ + nf_);
   }
 
   /// Memory held per particle, in bytes: every per-particle array of the solver and of its
@@ -327,7 +330,8 @@ class Solver {
     if constexpr (uses_sps) {
       for (const auto& c : tau_) add(c);
     }
-    for (const auto* bins : {&fluid_bins_, &boundary_bins_}) {
+    add(ghost_source_);
+    for (const auto* bins : {&fluid_bins_, &boundary_bins_, &ghost_bins_}) {
       add(bins->keys);
       add(bins->order);
       add(bins->starts);
@@ -374,6 +378,16 @@ class Solver {
     }
     detail::require(init.fluid.size() + init.boundary.size() < (std::size_t(1) << 31),
                     "particle count", init.fluid.size() + init.boundary.size(), "must be < 2^31");
+    detail::require(p_.symmetry_axis >= -1 && p_.symmetry_axis < D, "symmetry_axis",
+                    p_.symmetry_axis, "must be -1 (none) or an axis in [0, D)");
+    if (p_.symmetry_axis >= 0) {
+      for (std::size_t k = 0; k < init.fluid.size(); ++k) {
+        if (init.fluid[k][p_.symmetry_axis] > p_.symmetry_position) {
+          throw invalid_argument("sph: fluid particle " + std::to_string(k) +
+                                 " lies beyond the symmetry plane (fluid must be on its low side)");
+        }
+      }
+    }
     const auto& dom = p_.domain;
     auto inside = [&](const Vector& x) {
       return x.allFinite() && (x.array() >= dom.lo.array()).all() &&
@@ -454,15 +468,104 @@ class Solver {
 
   void sort_fluid() {
     wrap_periodic();
+    reflect_at_symmetry_plane();
     sort_group(nb_, nb_ + nf_, fluid_bins_, &fluid_cells_);
     full_order_.resize(nb_ + nf_);
     for (std::size_t i = 0; i < nb_; ++i) full_order_[i] = std::uint32_t(i);
     for (std::size_t k = 0; k < nf_; ++k) full_order_[nb_ + k] = std::uint32_t(nb_ + fluid_bins_.order[k]);
     c_.integrator.reorder(full_order_);
+    rebuild_ghosts();
+  }
+
+  // ---- symmetry plane: mirrored ghost fluid particles ----
+
+  bool has_symmetry() const { return p_.symmetry_axis >= 0; }
+
+  /// A fluid particle that crossed the symmetry plane is reflected back (specular reflection:
+  /// what its mirror image did on the other side).
+  void reflect_at_symmetry_plane() {
+    if (!has_symmetry()) return;
+    const std::size_t ax = std::size_t(p_.symmetry_axis);
+    const S plane = p_.symmetry_position;
+    for (std::size_t i = nb_; i < nb_ + nf_; ++i) {
+      if (x_[ax][i] > plane) {
+        x_[ax][i] = 2 * plane - x_[ax][i];
+        v_[ax][i] = -v_[ax][i];
+      }
+    }
+  }
+
+  /// Mirror images, across the plane, of the fluid particles within R + skin of it, sorted by
+  /// cell into their own group [nb + nf, nb + nf + ng); rebuilt after every sort.
+  void rebuild_ghosts() {
+    if (!has_symmetry()) return;
+    const std::size_t ax = std::size_t(p_.symmetry_axis);
+    const S plane = p_.symmetry_position, reach = radius_ + skin_;
+    std::vector<std::uint32_t>& sources = id_scratch_;
+    sources.clear();
+    for (std::size_t k = 0; k < nf_; ++k) {
+      if (plane - x_[ax][nb_ + k] < reach) sources.push_back(std::uint32_t(k));
+    }
+    ng_ = sources.size();
+    const std::size_t n = nb_ + nf_ + ng_;
+    for (int d = 0; d < D; ++d) {
+      x_[std::size_t(d)].resize(n);
+      v_[std::size_t(d)].resize(n);
+    }
+    rho_.resize(n);
+    pr_.resize(n);
+    if constexpr (uses_sps) {
+      for (auto& c : tau_) c.resize(n);
+    }
+    ghost_bins_.keys.resize(ng_);
+    for (std::size_t g = 0; g < ng_; ++g) {
+      const std::size_t src = nb_ + sources[g];
+      ghost_bins_.keys[g] = std::uint32_t(grid_.linear(grid_.coords([&](int d) {
+        const S xd = x_[std::size_t(d)][src];
+        return std::size_t(d) == ax ? 2 * plane - xd : xd;
+      })));
+    }
+    ghost_bins_.sort(grid_.cell_count());
+    ghost_source_.resize(ng_);
+    for (std::size_t g = 0; g < ng_; ++g) ghost_source_[g] = sources[ghost_bins_.order[g]];
+    refresh_ghosts();
+  }
+
+  /// Ghosts take position, velocity and density from their sources, mirrored.
+  void refresh_ghosts() {
+    if (ng_ == 0) return;
+    const std::size_t ax = std::size_t(p_.symmetry_axis);
+    const S plane = p_.symmetry_position;
+    const std::size_t g0 = nb_ + nf_;
+    for (std::size_t g = 0; g < ng_; ++g) {
+      const std::size_t src = nb_ + ghost_source_[g], dst = g0 + g;
+      for (std::size_t d = 0; d < std::size_t(D); ++d) {
+        x_[d][dst] = d == ax ? 2 * plane - x_[d][src] : x_[d][src];
+        v_[d][dst] = d == ax ? -v_[d][src] : v_[d][src];
+      }
+      rho_[dst] = rho_[src];
+    }
+  }
+
+  /// Mirrors the SPS stress onto the ghosts: components with one index along the plane's
+  /// normal change sign.
+  void mirror_ghost_stress()
+    requires uses_sps
+  {
+    if (ng_ == 0) return;
+    const int ax = p_.symmetry_axis;
+    const std::size_t g0 = nb_ + nf_;
+    for (int q = 0; q < tau_size; ++q) {
+      const auto [r, c] = detail::symmetric_index<D>(q);
+      const S sign = (r == ax) != (c == ax) ? S(-1) : S(1);
+      for (std::size_t g = 0; g < ng_; ++g) {
+        tau_[std::size_t(q)][g0 + g] = sign * tau_[std::size_t(q)][nb_ + ghost_source_[g]];
+      }
+    }
   }
 
   void update_pressure_terms() {
-    const std::ptrdiff_t n = std::ptrdiff_t(nb_ + nf_);
+    const std::ptrdiff_t n = std::ptrdiff_t(nb_ + nf_ + ng_);
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       const S r = eos_density(std::size_t(i));
@@ -509,6 +612,30 @@ class Solver {
     }
   }
 
+  /// The neighbour runs of a cell in each group, as positions within that group's bins.
+  struct Run {
+    std::size_t fb, fe, bb, be, gb, ge;
+    Vector shift;
+  };
+
+  int collect_runs(const typename CellGrid<S, D>::Coords& coords, std::array<Run, 27>& runs) const {
+    int nruns = 0;
+    grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
+                                             const Vector& shift) {
+      Run run{fluid_bins_.begin(first), fluid_bins_.end(last), 0, 0, 0, 0, shift};
+      if (nb_ > 0) {
+        run.bb = boundary_bins_.begin(first);
+        run.be = boundary_bins_.end(last);
+      }
+      if (ng_ > 0) {
+        run.gb = ghost_bins_.begin(first);
+        run.ge = ghost_bins_.end(last);
+      }
+      runs[std::size_t(nruns++)] = run;
+    });
+    return nruns;
+  }
+
   /// Accumulators of one fluid particle's sums.
   struct FluidSums {
     S ax = 0, ay = 0, az = 0;
@@ -522,8 +649,7 @@ class Solver {
   /// Sums of fluid particle i over the packed neighbours in buf, from group src.
   /// JFluid: the neighbours are fluid (XSPH and density diffusion apply; SPS stress read).
   template <bool JFluid>
-  void fluid_pairs(std::size_t i, const Source& src, const Buffer& buf, std::size_t self,
-                   FluidSums& out) const {
+  void fluid_pairs(std::size_t i, const Source& src, const Buffer& buf, FluidSums& out) const {
     const S vxi = v_[0][i], vyi = v_[1][i], vzi = D == 3 ? v_[D - 1][i] : S(0);
     const S rhoi = rho_[i], pri = pr_[i];
     std::array<S, tau_size> taui{};
@@ -591,7 +717,7 @@ class Solver {
         xz -= w * vz;
       }
       mu_max = std::max(mu_max, std::abs(h * vr / (r2 + eta2)));
-      const bool other = j != self;
+      const bool other = j != i;
       r2_min = std::min(r2_min, other ? r2 : std::numeric_limits<S>::max());
       pairs += other ? S(1) : S(0);
     }
@@ -609,8 +735,8 @@ class Solver {
 
   /// Accelerations, density rates and drift velocities of all fluid particles.
   void fluid_pass() {
-    const Source fluid_src = source(nb_);
-    const Source bound_src = source(0);
+    const Source src = source(0);
+    const std::size_t ghost0 = nb_ + nf_;
     S amax2 = 0, mu_max = 0, r2_min = std::numeric_limits<S>::max();
     double pairs = 0;
     std::size_t closest = 0;
@@ -627,19 +753,8 @@ class Solver {
       for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
         const std::size_t cell = fluid_cells_[std::size_t(ci)];
         const auto coords = grid_.coords_of_linear(cell);
-        struct Run {
-          std::size_t fb, fe, bb, be;
-          Vector shift;
-        };
         std::array<Run, 27> runs;
-        int nruns = 0;
-        grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
-                                                 const Vector& shift) {
-          runs[std::size_t(nruns++)] =
-              Run{fluid_bins_.begin(first), fluid_bins_.end(last),
-                  nb_ > 0 ? boundary_bins_.begin(first) : 0, nb_ > 0 ? boundary_bins_.end(last) : 0,
-                  shift};
-        });
+        const int nruns = collect_runs(coords, runs);
         for (std::size_t k = fluid_bins_.begin(cell); k < fluid_bins_.end(cell); ++k) {
           const std::size_t i = nb_ + k;
           FluidSums s;
@@ -649,25 +764,27 @@ class Solver {
             const Run& run = runs[std::size_t(r)];
             const S xi = x_[0][i] - run.shift[0], yi = x_[1][i] - run.shift[1];
             const S zi = D == 3 ? x_[D - 1][i] - run.shift[D - 1] : S(0);
-            for (std::size_t j = run.fb; j < run.fe;) {
-              j = detail::compact_within<S, D>(xi, yi, zi, fluid_src.x[0], fluid_src.x[1],
-                                               fluid_src.x[D - 1], j, run.fe, r2max, fluid_buf);
-              if (fluid_buf.full()) {
-                fluid_pairs<true>(i, fluid_src, fluid_buf, k, s);
-                fluid_buf.n = 0;
+            auto gather = [&](std::size_t jb, std::size_t je, Buffer& buf, auto flush) {
+              for (std::size_t j = jb; j < je;) {
+                j = detail::compact_within<S, D>(xi, yi, zi, src.x[0], src.x[1], src.x[D - 1], j,
+                                                 je, r2max, buf);
+                if (buf.full()) flush();
               }
-            }
-            for (std::size_t j = run.bb; j < run.be;) {
-              j = detail::compact_within<S, D>(xi, yi, zi, bound_src.x[0], bound_src.x[1],
-                                               bound_src.x[D - 1], j, run.be, r2max, bound_buf);
-              if (bound_buf.full()) {
-                fluid_pairs<false>(i, bound_src, bound_buf, std::size_t(-1), s);
-                bound_buf.n = 0;
-              }
-            }
+            };
+            auto flush_fluid = [&] {
+              fluid_pairs<true>(i, src, fluid_buf, s);
+              fluid_buf.n = 0;
+            };
+            auto flush_bound = [&] {
+              fluid_pairs<false>(i, src, bound_buf, s);
+              bound_buf.n = 0;
+            };
+            gather(nb_ + run.fb, nb_ + run.fe, fluid_buf, flush_fluid);
+            gather(ghost0 + run.gb, ghost0 + run.ge, fluid_buf, flush_fluid);
+            gather(run.bb, run.be, bound_buf, flush_bound);
           }
-          fluid_pairs<true>(i, fluid_src, fluid_buf, k, s);
-          fluid_pairs<false>(i, bound_src, bound_buf, std::size_t(-1), s);
+          fluid_pairs<true>(i, src, fluid_buf, s);
+          fluid_pairs<false>(i, src, bound_buf, s);
           const S acc[3] = {mass_ * s.ax + p_.gravity[0], mass_ * s.ay + p_.gravity[1],
                             D == 3 ? mass_ * s.az + p_.gravity[D - 1] : S(0)};
           a_[0][i] = acc[0];
@@ -708,27 +825,18 @@ class Solver {
 
   /// Density rate of the boundary particles from their fluid neighbours (v_a = 0).
   void boundary_pass() {
-    const S* fx = x_[0].data() + nb_;
-    const S* fy = x_[1].data() + nb_;
-    const S* fz = x_[D - 1].data() + nb_;
-    const S* fvx = v_[0].data() + nb_;
-    const S* fvy = v_[1].data() + nb_;
-    const S* fvz = v_[D - 1].data() + nb_;
+    const S* fx = x_[0].data();
+    const S* fy = x_[1].data();
+    const S* fz = x_[D - 1].data();
+    const S* fvx = v_[0].data();
+    const S* fvy = v_[1].data();
+    const S* fvz = v_[D - 1].data();
     const auto& kernel = c_.kernel;
     const S r2max = radius_ * radius_;
+    const std::size_t ghost0 = nb_ + nf_;
     parallel_over_cells(boundary_cells_, [&](std::size_t cell, Buffer* buffer) {
-      struct Run {
-        std::size_t jb, je;
-        Vector shift;
-      };
       std::array<Run, 27> runs;
-      int nruns = 0;
-      grid_.for_each_neighbour_run(grid_.coords_of_linear(cell),
-                                   [&](std::size_t first, std::size_t last, const Vector& shift) {
-                                     const std::size_t jb = fluid_bins_.begin(first);
-                                     const std::size_t je = fluid_bins_.end(last);
-                                     if (jb != je) runs[std::size_t(nruns++)] = Run{jb, je, shift};
-                                   });
+      const int nruns = collect_runs(grid_.coords_of_linear(cell), runs);
       Buffer& buf = *buffer;
       auto sweep = [&](S& dr) {
 #pragma omp simd reduction(+ : dr)
@@ -747,9 +855,12 @@ class Solver {
           const Run& run = runs[std::size_t(r)];
           const S xi = x_[0][i] - run.shift[0], yi = x_[1][i] - run.shift[1];
           const S zi = D == 3 ? x_[D - 1][i] - run.shift[D - 1] : S(0);
-          for (std::size_t j = run.jb; j < run.je;) {
-            j = detail::compact_within<S, D>(xi, yi, zi, fx, fy, fz, j, run.je, r2max, buf);
-            if (buf.full()) sweep(dr);
+          for (const auto& [jb, je] : {std::pair{nb_ + run.fb, nb_ + run.fe},
+                                      std::pair{ghost0 + run.gb, ghost0 + run.ge}}) {
+            for (std::size_t j = jb; j < je;) {
+              j = detail::compact_within<S, D>(xi, yi, zi, fx, fy, fz, j, je, r2max, buf);
+              if (buf.full()) sweep(dr);
+            }
           }
         }
         sweep(dr);
@@ -789,6 +900,7 @@ class Solver {
         };
         sum_group(fluid_bins_, nb_);
         if (nb_ > 0) sum_group(boundary_bins_, 0);
+        if (ng_ > 0) sum_group(ghost_bins_, nb_ + nf_);
         grad *= mass_;
         const Mat<S, D> strain = (grad + grad.transpose()) / 2;
         const Mat<S, D> tau = c_.viscosity.sps_stress(strain, rho_[i]) / (rho_[i] * rho_[i]);
@@ -798,6 +910,7 @@ class Solver {
         }
       }
     });
+    mirror_ghost_stress();
   }
 
   /// Periodic axes wrap at the sort at the start of each step, so that between steps every
@@ -865,9 +978,10 @@ class Solver {
   ComponentsType c_;
   SolverParameters<S, D> p_;
   S radius_ = 0, skin_ = 0, mass_ = 0;
-  std::size_t nb_ = 0, nf_ = 0;
+  std::size_t nb_ = 0, nf_ = 0, ng_ = 0;
   CellGrid<S, D> grid_{};
-  detail::CellBins fluid_bins_, boundary_bins_;
+  detail::CellBins fluid_bins_, boundary_bins_, ghost_bins_;
+  std::vector<std::uint32_t> ghost_source_;
   std::vector<std::size_t> fluid_cells_, boundary_cells_;
   std::array<std::vector<S>, D> x_, v_, a_;
   std::vector<S> rho_, pr_, drho_;

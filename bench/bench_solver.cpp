@@ -1,0 +1,310 @@
+// Solver benchmarks on the MARIN 3D dam-break particle set (examples/dambreak): Wendland C2,
+// h = 1.3 dx, Tait, dynamic boundaries (two layers), sized by dx to N total particles.
+//
+//   build/bench/bench_solver                                        # default run, ~5 minutes
+//   build/bench/bench_solver --benchmark_filter='rates/float/artificial/none/N:150000'
+//   build/bench/bench_solver --benchmark_filter='N:1000000'         # the N = 1e6 cases (opt-in)
+//   SPH_BENCH_LARGE=1 build/bench/bench_solver                      # everything, N = 1e6 too
+//   build/bench/bench_solver --benchmark_min_time=0.01              # quick functional run
+//
+// Benchmarks (names are family/scalar/.../N:<target N>/threads:<T>/real_time):
+//   rates/<scalar>/<viscosity>/<xsph|none>     one solver.evaluate_rates(): pressure terms,
+//                                              (SPS stress pass), fluid pass (density rate,
+//                                              acceleration, XSPH drift), boundary pass
+//   step/float/<integrator>/<viscosity>/xsph   one whole solver.step(): re-sort by cell plus
+//                                              the integrator's stages (2 evaluations for
+//                                              predictor-corrector and symplectic, 1 for Verlet)
+// Every time is wall-clock (UseRealTime), so the rates are per elapsed second.
+//
+// Counters:
+//   fluid_evals_per_s     fluid particles x rate evaluations per second; one evaluation of a
+//                         fluid particle is its full pass over its fluid and boundary
+//                         neighbours (density rate and acceleration, XSPH drift when on)
+//   particle_evals_per_s  the same over all particles; a boundary particle's pass is the
+//                         continuity equation only (its density rate from fluid neighbours)
+//   pairs_per_s           neighbour pairs within the support (self excluded) visited by fluid
+//                         particles per second, from solver.counters().interactions
+//   particle_steps_per_s  all particles x steps per second (step benchmarks only)
+//   neighbours            mean such pairs per fluid particle and evaluation
+//   bytes_per_particle    solver.bytes_per_particle() (solver + integrator arrays), not a rate
+//   N, fluid, dx, threads the particle set and the OpenMP thread count
+//
+// The solver of a benchmark is built once (and advanced a few steps, on all threads, so the
+// time step settles and the integrator's arrays exist) outside the timed loop and reused for
+// its thread counts and for Google Benchmark's repeated runs; step benchmarks keep advancing
+// the same dam break (a few hundred steps in all, a few milliseconds of physical time).
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+// The scene builder of the example; the measured-data path is not used here.
+#ifndef SPH_DAMBREAK_DATA
+#define SPH_DAMBREAK_DATA ""
+#endif
+#include "../examples/dambreak/dambreak.hpp"
+
+namespace {
+
+constexpr int D = 3;
+constexpr int kWarmupSteps = 5;
+
+int hardware_threads() {
+#ifdef _OPENMP
+  return omp_get_num_procs();
+#else
+  return 1;
+#endif
+}
+
+void set_threads(int n) {
+#ifdef _OPENMP
+  omp_set_num_threads(n);
+#else
+  (void)n;
+#endif
+}
+
+/// Spacing giving about n particles in total (fluid + boundary), computed once per n.
+double dx_for(long n) {
+  static std::map<long, double> memo;
+  auto it = memo.find(n);
+  if (it == memo.end()) it = memo.emplace(n, dambreak::dx_for_particles(double(n))).first;
+  return it->second;
+}
+
+/// The example's MARIN particle set (built in float, as the example does), in scalar S.
+template <class S>
+sph::InitialParticles<S, D> marin(double dx) {
+  const float c0 = float(10 * std::sqrt(dambreak::g * dambreak::water_depth));
+  const auto f = dambreak::marin_particles(float(dx), sph::Tait<float>(float(dambreak::rho0), c0));
+  if constexpr (std::is_same_v<S, float>) {
+    return f;
+  } else {
+    sph::InitialParticles<S, D> out;
+    for (const auto& p : f.fluid) out.fluid.push_back(p.template cast<S>());
+    for (const auto& p : f.boundary) out.boundary.push_back(p.template cast<S>());
+    for (float r : f.fluid_density) out.fluid_density.push_back(S(r));
+    for (float r : f.boundary_density) out.boundary_density.push_back(S(r));
+    return out;
+  }
+}
+
+template <class S, class Visc, class Integ, class Transport>
+using SolverT = sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, Visc, sph::NoDensityTreatment,
+                            Integ, sph::DynamicBoundary<S>, Transport>;
+
+/// The solver as run_scene / run_with_integrator compose it (alpha = 0.1, nu = 1e-6 m^2/s,
+/// XSPH eps = 0.5, courant 0.2, the example's domain).
+template <class Solver>
+Solver* make_solver(double dx_d) {
+  using S = typename Solver::scalar_type;
+  using Visc = std::remove_cvref_t<decltype(std::declval<Solver>().components().viscosity)>;
+  using Integ = std::remove_cvref_t<decltype(std::declval<Solver>().components().integrator)>;
+  using Transport = std::remove_cvref_t<decltype(std::declval<Solver>().components().transport)>;
+  using Vector = sph::Vec<S, D>;
+  const S dx = S(dx_d), h = S(1.3) * dx;
+  const S c0 = S(10 * std::sqrt(dambreak::g * dambreak::water_depth));
+  const S rho0 = S(dambreak::rho0);
+  const sph::Tait<S> eos(rho0, c0);
+  sph::SolverParameters<S, D> par;
+  par.dx = dx;
+  par.h = h;
+  par.rho0 = rho0;
+  par.c0 = c0;
+  par.gravity = Vector(0, 0, S(-dambreak::g));
+  par.courant = S(0.2);
+  const S margin = S(4) * h;
+  par.domain.lo = Vector(-margin, -margin, -margin);
+  par.domain.hi =
+      Vector(S(dambreak::tank_length) + margin, S(dambreak::tank_width) + margin, S(1.6));
+  Visc visc = [&] {
+    if constexpr (Visc::uses_sps) {
+      return Visc(S(1e-6), h, dx);
+    } else {
+      return Visc(S(0.1), h, c0);
+    }
+  }();
+  Transport transport = [] {
+    if constexpr (Transport::enabled) {
+      return Transport(S(0.5));
+    } else {
+      return Transport{};
+    }
+  }();
+  typename Solver::ComponentsType comp{sph::WendlandC2<S, D>(h), eos, visc,
+                                       sph::NoDensityTreatment{}, Integ{},
+                                       sph::DynamicBoundary<S>(rho0), transport};
+  return new Solver(std::move(comp), par, marin<S>(dx_d));
+}
+
+/// One solver alive at a time, kept while consecutive benchmarks share its key (family and N).
+template <class Solver>
+Solver* cached_solver(const std::string& key, long n, std::string& error) {
+  static std::string held_key;
+  static std::shared_ptr<void> held;
+  static std::string held_error;
+  if (held_key != key) {
+    held.reset();
+    held_key = key;
+    held_error.clear();
+    set_threads(hardware_threads());
+    auto* s = make_solver<Solver>(dx_for(n));
+    held = std::shared_ptr<void>(s, [](void* p) { delete static_cast<Solver*>(p); });
+    for (int k = 0; k < kWarmupSteps && held_error.empty(); ++k) {
+      if (auto fail = s->step()) held_error = fail->message();
+    }
+  }
+  error = held_error;
+  return static_cast<Solver*>(held.get());
+}
+
+template <class Solver>
+void report(benchmark::State& state, const Solver& s, const sph::SolverCounters& before,
+            int threads, bool steps) {
+  using benchmark::Counter;
+  const auto& after = s.counters();
+  const double evals = double(after.evaluations - before.evaluations);
+  const double nf = double(s.fluid_count()), n = double(s.size());
+  const double pairs = after.interactions - before.interactions;
+  state.counters["fluid_evals_per_s"] = Counter(evals * nf, Counter::kIsRate);
+  state.counters["particle_evals_per_s"] = Counter(evals * n, Counter::kIsRate);
+  state.counters["pairs_per_s"] = Counter(pairs, Counter::kIsRate);
+  if (steps) {
+    state.counters["particle_steps_per_s"] =
+        Counter(double(after.steps - before.steps) * n, Counter::kIsRate);
+  }
+  state.counters["neighbours"] = evals > 0 ? pairs / (evals * nf) : 0.0;
+  state.counters["bytes_per_particle"] = s.bytes_per_particle();
+  state.counters["N"] = n;
+  state.counters["fluid"] = nf;
+  state.counters["dx"] = double(s.parameters().dx);
+  state.counters["threads"] = threads;
+}
+
+/// (a) The interaction loop: one evaluate_rates() per iteration.
+template <class S, class Visc, class Transport>
+void BM_Rates(benchmark::State& state, std::string family) {
+  using Solver = SolverT<S, Visc, sph::Symplectic<S, D>, Transport>;
+  const long n = long(state.range(0));
+  const int threads = int(state.range(1));
+  std::string error;
+  Solver* s = cached_solver<Solver>(family + "/" + std::to_string(n), n, error);
+  if (!error.empty()) {
+    state.SkipWithError(("warm-up failed: " + error).c_str());
+    for (auto _ : state) {
+    }
+    return;
+  }
+  set_threads(threads);
+  s->evaluate_rates();  // first touch at this thread count
+  const sph::SolverCounters before = s->counters();
+  for (auto _ : state) {
+    s->evaluate_rates();
+    benchmark::ClobberMemory();
+  }
+  report(state, *s, before, threads, false);
+}
+
+/// (b) One whole time step per iteration.
+template <class S, class Visc, class Integ, class Transport>
+void BM_Step(benchmark::State& state, std::string family) {
+  using Solver = SolverT<S, Visc, Integ, Transport>;
+  const long n = long(state.range(0));
+  const int threads = int(state.range(1));
+  std::string error;
+  Solver* s = cached_solver<Solver>(family + "/" + std::to_string(n), n, error);
+  if (!error.empty()) {
+    state.SkipWithError(("warm-up failed: " + error).c_str());
+    for (auto _ : state) {
+    }
+    return;
+  }
+  set_threads(threads);
+  const sph::SolverCounters before = s->counters();
+  for (auto _ : state) {
+    if (auto fail = s->step()) {
+      state.SkipWithError(fail->message().c_str());
+      break;
+    }
+  }
+  report(state, *s, before, threads, true);
+}
+
+template <class F>
+void add(const std::string& name, F fn, const std::vector<long>& sizes) {
+  auto* b = benchmark::RegisterBenchmark(name.c_str(), fn, name);
+  b->ArgNames({"N", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
+  for (long n : sizes) {
+    b->Args({n, 1});
+    if (hardware_threads() >= 2) b->Args({n, 2});
+  }
+}
+
+void register_all(bool large) {
+  using sph::ArtificialViscosity;
+  using sph::LaminarSpsViscosity;
+  using sph::NoXsph;
+  using sph::Xsph;
+  std::vector<long> sweep{10'000, 30'000, 100'000, 150'000, 300'000};
+  if (large) sweep.push_back(1'000'000);
+  std::vector<long> headline{150'000};
+  if (large) headline.push_back(1'000'000);
+
+  // (a) the interaction loop
+  add("rates/float/artificial/none", BM_Rates<float, ArtificialViscosity<float>, NoXsph>, sweep);
+  add("rates/float/artificial/xsph", BM_Rates<float, ArtificialViscosity<float>, Xsph<float>>,
+      sweep);
+  add("rates/double/artificial/none", BM_Rates<double, ArtificialViscosity<double>, NoXsph>,
+      headline);
+  add("rates/float/laminar+sps/xsph", BM_Rates<float, LaminarSpsViscosity<float>, Xsph<float>>,
+      sweep);
+  // (b) whole steps
+  add("step/float/predictor-corrector/artificial/xsph",
+      BM_Step<float, ArtificialViscosity<float>, sph::PredictorCorrector<float, D>, Xsph<float>>,
+      sweep);
+  add("step/float/verlet/artificial/xsph",
+      BM_Step<float, ArtificialViscosity<float>, sph::Verlet<float, D>, Xsph<float>>, sweep);
+  add("step/float/symplectic/artificial/xsph",
+      BM_Step<float, ArtificialViscosity<float>, sph::Symplectic<float, D>, Xsph<float>>, sweep);
+  add("step/float/symplectic/artificial/none",
+      BM_Step<float, ArtificialViscosity<float>, sph::Symplectic<float, D>, NoXsph>, headline);
+  add("step/float/symplectic/laminar+sps/xsph",
+      BM_Step<float, LaminarSpsViscosity<float>, sph::Symplectic<float, D>, Xsph<float>>, sweep);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // N = 1e6 is opt-in: SPH_BENCH_LARGE=1, or a --benchmark_filter that names 1000000.
+  bool large = false;
+  if (const char* env = std::getenv("SPH_BENCH_LARGE")) large = std::strcmp(env, "0") != 0;
+  for (int k = 1; k < argc; ++k) {
+    const char* a = argv[k];
+    if (std::strncmp(a, "--benchmark_filter=", 19) == 0 && std::strstr(a, "1000000")) large = true;
+  }
+  register_all(large);
+  benchmark::AddCustomContext("sph_version", sph::version_string);
+  benchmark::AddCustomContext("scene", "MARIN 3D dam break (examples/dambreak), Wendland C2, "
+                                       "h = 1.3 dx, Tait, dynamic boundaries, 2 layers");
+  benchmark::AddCustomContext("omp_procs", std::to_string(hardware_threads()));
+#if defined(__AVX512F__)
+  benchmark::AddCustomContext("compaction", "AVX-512 compress (float), scalar (double)");
+#else
+  benchmark::AddCustomContext("compaction", "scalar");
+#endif
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
