@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -204,7 +205,7 @@ struct Poiseuille {
   // zero-velocity wall particles (see discrete_steady) and the profile gets worse (measured at
   // n = 40: 2.4 % at 1.5 dx, 3.4 % at 1.7 dx, 3.7 % at 2 dx; Wendland C4: 2.9 %, 2.7 %, 3.4 %).
   static constexpr S hdx = 1.5;
-  static constexpr int layers = 3;    // down to 2 dx below the plate: 2 h beyond the first fluid row
+  static constexpr int layers = 3;  // down to 2 dx below the plate: 2 h beyond the first fluid row
   static constexpr int columns = 12;  // periodic length 12 dx > 3 (2 h + skin) = 9.45 dx
   static constexpr S vmax = F * L * L / (8 * nu);  // 1.25e-5 m/s, Re = vmax L / nu = 0.0125
   using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::LaminarViscosity<S>,
@@ -268,8 +269,8 @@ struct Poiseuille {
       const S ref = poiseuille_series(y, S(s.time()), F, L, nu);
       worst = std::max(worst, std::abs(v[std::size_t(k - 1)] - ref) / vmax);
       if (print && (k % (n / 10) == 1 || k == n / 2)) {
-        MESSAGE("  y/L = " << y / L << ": v/vmax = " << v[std::size_t(k - 1)] / vmax
-                           << ", series " << ref / vmax);
+        MESSAGE("  y/L = " << y / L << ": v/vmax = " << v[std::size_t(k - 1)] / vmax << ", series "
+                           << ref / vmax);
       }
     }
     return worst;
@@ -292,7 +293,8 @@ struct Poiseuille {
       if (aligned) {
         for (int m = -4; m <= 4; ++m) {
           const S r2 = m * m * dx * dx + dy * dy;
-          if (r2 < 4 * h * h) sum += 2 * nu * dx * dx * kernel.grad_factor(std::sqrt(r2)) * r2 / (r2 + eta2);
+          if (r2 < 4 * h * h)
+            sum += 2 * nu * dx * dx * kernel.grad_factor(std::sqrt(r2)) * r2 / (r2 + eta2);
         }
         return sum;
       }
@@ -351,16 +353,17 @@ struct Poiseuille {
 };
 
 // dx = L/80, h = 1.5 dx (Wendland C2), wall rows on the plates. Measured (docs/validation.md):
-// steady, t = 1 s: 0.0197 of vmax at mid channel; the transient at t = 0.045, 0.1125, 0.25 s:
-// 0.0024, 0.0054, 0.0136. What is left is the discretisation: the eta^2 = 0.01 h^2 of the Lo &
+// steady, t = 1 s: 0.0197 of vmax at mid channel; the transient at t = 0.0225, 0.045, 0.1125,
+// 0.225 s: TRANSIENT. What is left is the discretisation: the eta^2 = 0.01 h^2 of the Lo &
 // Shao term and the lattice give 0.984 of the Laplacian (+1.6 %), the zero-velocity wall rows
 // below the plate the rest (0.4 % at L/80, 0.8 % at L/40).
 TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris et al. (1997)") {
   const auto t0 = std::chrono::steady_clock::now();
   const Poiseuille setup{80};  // dx = L / 80
   auto solver = setup.make();
-  // Transient (L^2/nu = 1 s): within 2 % of vmax too, the tolerance of the steady state.
-  for (const double t_mid : {0.045, 0.1125, 0.25}) {
+  // Transient, from early to late (L^2/nu = 1 s): within 2 % of vmax too, the tolerance of the
+  // steady state.
+  for (const double t_mid : {0.0225, 0.045, 0.1125, 0.225}) {
     require_stable(solver.run_until(t_mid, 100000, [](auto&) {}));
     const S err = setup.series_error(solver, false);
     MESSAGE("Poiseuille t = " << solver.time() << " s: max |v - v_series| / vmax = " << err);
@@ -370,12 +373,11 @@ TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris 
   // 32/pi^3 exp(-pi^2) = 5e-5 of vmax.
   require_stable(solver.run_until(1.0, 100000, [](auto&) {}));
   const S err = setup.series_error(solver, true);
-  MESSAGE("Poiseuille steady, dx = L/" << setup.n << ", h = " << Poiseuille::hdx << " dx (t = "
-                                       << solver.time() << " s, " << solver.counters().steps
-                                       << " steps, dt = " << solver.last_time_step()
-                                       << " s): max |v - v_series| / vmax = " << err
-                                       << " (steady discrete model: " << setup.model_error()
-                                       << "); wall " << seconds_since(t0) << " s");
+  MESSAGE("Poiseuille steady, dx = L/"
+          << setup.n << ", h = " << Poiseuille::hdx << " dx (t = " << solver.time() << " s, "
+          << solver.counters().steps << " steps, dt = " << solver.last_time_step()
+          << " s): max |v - v_series| / vmax = " << err << " (steady discrete model: "
+          << setup.model_error() << "); wall " << seconds_since(t0) << " s");
   // 2 % of the maximum at every row: the target of the validation issue.
   CHECK(err <= 0.02);
   CHECK(solver.fluid_count() == std::size_t((setup.n - 1) * Poiseuille::columns));
@@ -400,11 +402,10 @@ TEST_CASE("validation 2D: Poiseuille steady state is that of the discrete lamina
                                                                 Poiseuille::L, Poiseuille::nu)) /
                                   Poiseuille::vmax);
   }
-  MESSAGE("Poiseuille dx = L/20, t = 1 s, " << solver.counters().steps
-                                            << " steps: max |v - v_discrete| / vmax = " << worst
-                                            << " (aligned-row model differs by " << spread
-                                            << "); max |v - v_series| / vmax = " << series
-                                            << "; wall " << seconds_since(t0) << " s");
+  MESSAGE("Poiseuille dx = L/20, t = 1 s, "
+          << solver.counters().steps << " steps: max |v - v_discrete| / vmax = " << worst
+          << " (aligned-row model differs by " << spread
+          << "); max |v - v_series| / vmax = " << series << "; wall " << seconds_since(t0) << " s");
   // 0.5 % of vmax: the model's idealisations are each an order of magnitude smaller (the x
   // offsets of the rows: aligned against averaged rows, printed above, 6e-4; compressibility
   // ~ Ma^2 = 6e-4), and 0.5 % is 7 times smaller than the discretisation error the model
@@ -439,11 +440,13 @@ std::vector<SurgePoint> load_martin_moyce() {
   return out;
 }
 
-// Target NOT met (docs/validation.md): at dx = a/40 the best single shift in [0, 0.2], 0.17,
-// leaves a largest error of 5.64 % (T = 0.41: Z = 1.048 against 1.11; T = 1.19: 1.521 against
-// 1.44); without shift 16.2 %. At dx = a/50: 5.96 % (shift 0.19). The experiment lags the
-// instantaneous release by 0.17-0.27 in T from T = 0.84 on, but by 0.00 at T = 0.41: no single
-// shift follows its gradual start. Run with --no-skip.
+// Target NOT met (docs/validation.md): at dx = a/40 the best single shift in [0, 0.2] leaves a
+// largest error of 5.78 % at shift 0.18 (front: gap walk, builders' wall convention). The
+// experiment lags the instantaneous release by 0.17-0.29 in T from T = 0.84 on, but by 0.00-0.01 at
+// T = 0.41: no single shift follows its gradual start, and finer particles (a/50, a/60) make the
+// simulated front faster and the best error larger. The other front definition and wall
+// convention printed here do not change that (one of the four combinations gets below 5 % at
+// a/40 only, not at a/50 or a/60). Run with --no-skip.
 TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Moyce (1952)" *
           doctest::skip()) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -451,7 +454,10 @@ TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Mo
   REQUIRE(data.size() == 15);
 
   const S g = 9.81, rho0 = 1000, a = 0.05715;  // column a wide and 2a high (n^2 = 2)
-  const int per_a = 40;                        // dx = a / 40
+  // dx = a / 40; SPH_MARTIN_MOYCE_PER_A=50 (or another value) in the environment refines it.
+  const char* per_a_env = std::getenv("SPH_MARTIN_MOYCE_PER_A");
+  const int per_a = per_a_env ? std::atoi(per_a_env) : 40;
+  REQUIRE(per_a >= 10);
   const S dx = a / per_a, h = 1.3 * dx;
   const S c0 = 10 * std::sqrt(g * 2 * a);
   const S time_unit = 1 / std::sqrt(2 * g / a);  // t = T time_unit
@@ -462,6 +468,12 @@ TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Mo
   init.boundary = sph::tank_walls(tank, dx, 3, true);
   for (const auto& p : init.fluid)
     init.fluid_density.push_back(sph::hydrostatic_density(eos, g, 2 * a, p[1]));
+  // The column stands at rest before the release: the walls under and behind it carry its
+  // hydrostatic pressure (the rest of the floor is dry, at rho0).
+  for (const auto& p : init.boundary) {
+    init.boundary_density.push_back(
+        p[0] < a ? sph::hydrostatic_density(eos, g, 2 * a, std::min(p[1], 2 * a)) : rho0);
+  }
   sph::SolverParameters<S, D> par;
   par.dx = dx;
   par.h = h;
@@ -484,12 +496,16 @@ TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Mo
               sph::Xsph<S>(0.5)},
              par, init);
 
-  // Front of the continuous fluid: walking the fluid particles in order of x from the wall
-  // behind the column, the last particle before the first gap wider than the kernel support
-  // 2h (a particle beyond it interacts with none behind it: a detached droplet), plus dx/2
-  // (the half cell that particle stands for; Z = 1 at t = 0).
+  // Two definitions of the front, both plus dx/2 (the half cell the front particle stands for;
+  // Z = 1 at t = 0):
+  //  gap: walking the fluid particles in order of x from the wall behind the column, the last
+  //       particle before the first gap wider than the kernel support 2h (a particle beyond it
+  //       interacts with none behind it: a detached droplet);
+  //  body: the largest x of the fluid particles with at least 6 fluid neighbours within 2h (a
+  //       particle at a right-angled corner of the lattice has 7, the tip of a tongue two rows
+  //       thick 5, a droplet fewer): the front of the fluid body without its thin spray.
   std::vector<S> xs;
-  auto front = [&](const Sol& s) {
+  auto front_gap = [&](const Sol& s) {
     xs.clear();
     const auto [fb, fe] = s.fluid_range();
     for (std::size_t i = fb; i < fe; ++i) xs.push_back(s.position(i)[0]);
@@ -498,58 +514,84 @@ TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Mo
     while (k + 1 < xs.size() && xs[k + 1] - xs[k] <= 2 * h) ++k;
     return xs[k] + dx / 2;
   };
-  std::vector<double> ts{0}, zs{front(solver) / a};
-  REQUIRE(zs[0] == doctest::Approx(1.0));
+  auto front_body = [&](const Sol& s) {
+    const auto [fb, fe] = s.fluid_range();
+    S best = 0;
+    for (std::size_t i = fb; i < fe; ++i) {
+      const V2 p = s.position(i);
+      if (p[0] <= best) continue;
+      int n = 0;
+      s.for_each_near(p, [&](std::size_t j, const V2&, S) { n += (j >= fb && j != i) ? 1 : 0; });
+      if (n >= 6) best = p[0];
+    }
+    return best + dx / 2;
+  };
+  std::vector<double> ts{0}, z_gap{front_gap(solver) / a}, z_body{front_body(solver) / a};
+  REQUIRE(z_gap[0] == doctest::Approx(1.0));
+  REQUIRE(z_body[0] == doctest::Approx(1.0));
   const double T_end = 3.0;  // compare every tabulated point with T <= 3
   require_stable(solver.run_until(T_end * time_unit, 1000000, [&](const Sol& s) {
     if (s.counters().steps % 5 == 0) {
       ts.push_back(s.time() / time_unit);
-      zs.push_back(front(s) / a);
+      z_gap.push_back(front_gap(s) / a);
+      z_body.push_back(front_body(s) / a);
     }
   }));
-  auto z_at = [&](double T) {  // linear interpolation in the recorded front
-    if (T <= 0) return zs.front();
+  // Z_sim at T, interpolated linearly in the recorded front; offset: added to every Z.
+  auto z_at = [&](const std::vector<double>& zs, double offset, double T) {
+    if (T <= 0) return zs.front() + offset;
     const auto it = std::lower_bound(ts.begin(), ts.end(), T);
-    if (it == ts.end()) return zs.back();
+    if (it == ts.end()) return zs.back() + offset;
     const std::size_t k = std::size_t(it - ts.begin());
     const double w = (T - ts[k - 1]) / (ts[k] - ts[k - 1]);
-    return zs[k - 1] + w * (zs[k] - zs[k - 1]);
+    return zs[k - 1] + w * (zs[k] - zs[k - 1]) + offset;
   };
   // The simulation releases the column at once, the experiment not: Z_exp(T) is compared with
   // Z_sim(T - shift), one shift for all points, the one in [0, 0.2] that minimises the largest
   // relative error (on a 0.01 grid).
-  auto max_error = [&](double shift) {
+  auto max_error = [&](const std::vector<double>& zs, double offset, double shift) {
     double worst = 0;
     for (const auto& p : data) {
       if (p.T > T_end) continue;
-      worst = std::max(worst, std::abs(z_at(p.T - shift) - p.Z) / p.Z);
+      worst = std::max(worst, std::abs(z_at(zs, offset, p.T - shift) - p.Z) / p.Z);
     }
     return worst;
   };
-  double best_shift = 0, best = std::numeric_limits<double>::max();
-  for (int k = 0; k <= 20; ++k) {
-    const double s = 0.01 * k;
-    const double e = max_error(s);
-    if (e < best) {
-      best = e;
-      best_shift = s;
+  auto best_shift = [&](const std::vector<double>& zs, double offset) {
+    std::pair<double, double> best{std::numeric_limits<double>::max(), 0};  // error, shift
+    for (int k = 0; k <= 20; ++k)
+      best = std::min(best, {max_error(zs, offset, 0.01 * k), 0.01 * k});
+    return best;
+  };
+  // Wall conventions: the builders' (wall surface half way between the wall row and the fluid,
+  // Z measured from x = 0), or the surface on the first wall row, as in the Poiseuille case:
+  // the same particles measured from the wall row at x = -dx/2 (or, the same thing, the whole
+  // set-up moved by dx/2 so that the wall rows lie on x = 0 and y = 0), Z + dx / (2a).
+  const double wall_row = 0.5 / per_a;
+  const auto [err_main, shift_main] = best_shift(z_gap, 0);
+  for (const auto& [name, zs] :
+       {std::pair{std::string("gap"), &z_gap}, std::pair{std::string("body"), &z_body}}) {
+    for (const double offset : {0.0, wall_row}) {
+      const auto [e, s] = best_shift(*zs, offset);
+      const std::string wall = offset > 0 ? "on the wall row" : "half way";
+      MESSAGE("  front " << name << ", wall surface " << wall << ": max error " << 100 * e
+                         << " % at shift " << s << ", " << 100 * max_error(*zs, offset, 0)
+                         << " % without shift");
     }
   }
-  MESSAGE("  max error at shift 0.1: " << 100 * max_error(0.1)
-                                       << " %, 0.15: " << 100 * max_error(0.15)
-                                       << " %, 0.2: " << 100 * max_error(0.2) << " %");
   for (const auto& p : data) {
     if (p.T > T_end) continue;
-    MESSAGE("  T = " << p.T << ": Z_exp = " << p.Z << ", Z_sim(T - " << best_shift
-                     << ") = " << z_at(p.T - best_shift) << ", Z_sim(T) = " << z_at(p.T));
+    MESSAGE("  T = " << p.T << ": Z_exp = " << p.Z << ", Z_sim(T - " << shift_main << ") = "
+                     << z_at(z_gap, 0, p.T - shift_main) << ", Z_sim(T) = " << z_at(z_gap, 0, p.T));
   }
   MESSAGE("Martin & Moyce: " << solver.fluid_count() << " fluid particles, dx = a/" << per_a << ", "
-                             << solver.counters().steps << " steps; max error "
-                             << 100 * max_error(0) << " % without shift, " << 100 * best
-                             << " % with shift " << best_shift << "; wall " << seconds_since(t0)
-                             << " s");
+                             << solver.counters().steps
+                             << " steps; front gap, walls half way: max error "
+                             << 100 * max_error(z_gap, 0, 0) << " % without shift, "
+                             << 100 * err_main << " % with shift " << shift_main << "; wall "
+                             << seconds_since(t0) << " s");
   // 5 % at every point with T <= 3: the target of the validation issue.
-  CHECK(best <= 0.05);
+  CHECK(err_main <= 0.05);
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ struct Options {
   long max_steps = 100000000;
   double courant = 0.2;
   double alpha = 0.1;
-  double min_distance = 0.01;  // monitor: pairs closer than this fraction of dx fail
+  double min_distance = 0;  // monitor: pairs closer than this fraction of dx fail (0: off)
   double sample_every = 0.002;
   double vtk_every = 0;
   int threads = 0;
@@ -65,6 +65,7 @@ struct RunResult {
   double particle_steps_per_second = 0;
   double bytes_per_particle = 0;
   long mls_fallbacks = 0;
+  double closest_approach = NAN, closest_approach_time = NAN;
   int threads = 1;
   Metrics metrics;
 };
@@ -309,7 +310,9 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
       << ",\n  \"steps\": " << r.steps << ",\n  \"wall_seconds\": " << json_number(r.wall_seconds)
       << ",\n  \"particle_steps_per_second\": " << json_number(r.particle_steps_per_second)
       << ",\n  \"bytes_per_particle\": " << json_number(r.bytes_per_particle)
-      << ",\n  \"mls_fallbacks\": " << r.mls_fallbacks << ",\n  \"threads\": " << r.threads
+      << ",\n  \"mls_fallbacks\": " << r.mls_fallbacks
+      << ",\n  \"closest_approach_over_dx\": " << json_number(r.closest_approach)
+      << ",\n  \"closest_approach_time\": " << json_number(r.closest_approach_time) << ",\n  \"threads\": " << r.threads
       << ",\n  \"status\": " << json_string(r.status) << ",\n  \"diagnosis\": "
       << (r.diagnosis.empty() ? "null" : json_string(r.diagnosis))
       << ",\n  \"failure_time\": " << json_number(r.failure_time) << ",\n  \"metrics\": {"
@@ -454,6 +457,8 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.particle_steps_per_second = double(r.steps) * double(solver.size()) / r.wall_seconds;
   r.bytes_per_particle = solver.bytes_per_particle();
   r.mls_fallbacks = solver.counters().mls_fallbacks;
+  r.closest_approach = solver.counters().closest_approach;
+  r.closest_approach_time = solver.counters().closest_approach_time;
   if (fail) {
     r.status = "unstable";
     r.diagnosis = fail->message();

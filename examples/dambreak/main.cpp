@@ -37,7 +37,7 @@ Options (default in brackets):
   --courant C         Courant number, in (0, 1]                  [0.2]
   --alpha A           artificial viscosity alpha, in [0, 10]     [0.1]
   --min-distance F    monitor: fail when two particles are closer than F dx,
-                      in [0, 1]                                  [0.01]
+                      in [0, 1]; 0 = off (see docs/dambreak.md) [0]
   --out DIR           output folder                              [out/dambreak]
   --threads N         OpenMP threads, >= 1                       [all cores]
   --vtk-every S       seconds between particle snapshots; 0 = none [0]
@@ -114,10 +114,10 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
   std::ofstream md(fs::path(root) / "study.md");
   csv << "case,integrator,filter,viscosity,dx,particles,status,failure_time,wall_seconds,"
          "particle_steps_per_second,nrmse_h2,nrmse_h4,h2_arrival,p1_peak,p1_peak_time,"
-         "p1_arrival,out\n";
+         "p1_arrival,closest_approach_over_dx,out\n";
   md << "| case | composition | dx | particles | status (t fail) | wall s | particle-steps/s | "
-        "NRMSE H2 | NRMSE H4 | H2>2cm s | P1 peak Pa | P1 peak s | P1>1kPa s |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "NRMSE H2 | NRMSE H4 | H2>2cm s | P1 peak Pa | P1 peak s | P1>1kPa s | closest/dx |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (double dx : dxs) {
     std::vector<Options> runs;
     for (int n = 1; n <= 12; ++n) {
@@ -154,7 +154,7 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
           << ',' << r.wall_seconds << ',' << r.particle_steps_per_second << ','
           << num(m.nrmse_h2) << ',' << num(m.nrmse_h4) << ',' << num(m.h2_arrival) << ','
           << num(m.p1_peak) << ',' << num(m.p1_peak_time) << ',' << num(m.p1_arrival) << ','
-          << o.out << '\n';
+          << num(r.closest_approach) << ',' << o.out << '\n';
       csv.flush();
       std::ostringstream status;
       status << r.status;
@@ -164,7 +164,8 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
          << status.str() << " | " << std::setprecision(4) << r.wall_seconds << " | "
          << std::setprecision(3) << r.particle_steps_per_second << " | " << num(m.nrmse_h2)
          << " | " << num(m.nrmse_h4) << " | " << num(m.h2_arrival) << " | " << num(m.p1_peak)
-         << " | " << num(m.p1_peak_time) << " | " << num(m.p1_arrival) << " |\n";
+         << " | " << num(m.p1_peak_time) << " | " << num(m.p1_arrival) << " | "
+         << num(r.closest_approach) << " |\n";
       md.flush();
     }
   }

@@ -79,6 +79,8 @@ struct SolverCounters {
   long filter_applications = 0;
   long mls_fallbacks = 0;          ///< particles where MLS fell back to Shepard
   double interactions = 0;         ///< candidate pairs within R visited by fluid particles
+  double closest_approach = 1e30;  ///< smallest pair distance seen at a rate evaluation, / dx
+  double closest_approach_time = 0;  ///< when it was seen [s]
 };
 
 template <std::floating_point S, int D, Kernel KernelT, EquationOfState EosT, Viscosity ViscosityT,
@@ -657,6 +659,7 @@ class Solver {
       for (int k = 0; k < tau_size; ++k) taui[std::size_t(k)] = tau_[std::size_t(k)][i];
     }
     const S h = p_.h, eta2 = S(0.01) * p_.h * p_.h;
+    const std::size_t ghost0 = nb_ + nf_;
     const auto& kernel = c_.kernel;
     const auto& visc = c_.viscosity;
     const auto& dens = c_.density;
@@ -717,7 +720,7 @@ class Solver {
         xz -= w * vz;
       }
       mu_max = std::max(mu_max, std::abs(h * vr / (r2 + eta2)));
-      const bool other = j != i;
+      const bool other = j != i && j < ghost0;  // a particle, not itself or a mirror image
       r2_min = std::min(r2_min, other ? r2 : std::numeric_limits<S>::max());
       pairs += other ? S(1) : S(0);
     }
@@ -820,6 +823,11 @@ class Solver {
     dt_cv_ = p_.h / (c_.eos.sound_speed(p_.rho0) + mu_max);
     closest_r2_ = r2_min;
     closest_particle_ = closest;
+    const double closest_fraction = std::sqrt(double(r2_min)) / double(p_.dx);
+    if (closest_fraction < counters_.closest_approach) {
+      counters_.closest_approach = closest_fraction;
+      counters_.closest_approach_time = time_;
+    }
     counters_.interactions += pairs;
   }
 
@@ -876,32 +884,62 @@ class Solver {
     requires uses_sps
   {
     const S r2max = radius_ * radius_;
-    parallel_over_cells(fluid_cells_, [&](std::size_t cell, Buffer*) {
-      const auto coords = grid_.coords_of_linear(cell);
+    const std::size_t ghost0 = nb_ + nf_;
+    const S* xs[3] = {x_[0].data(), x_[1].data(), x_[D - 1].data()};
+    const S* vs[3] = {v_[0].data(), v_[1].data(), v_[D - 1].data()};
+    const S* rho = rho_.data();
+    const auto& kernel = c_.kernel;
+    parallel_over_cells(fluid_cells_, [&](std::size_t cell, Buffer* buffer) {
+      std::array<Run, 27> runs;
+      const int nruns = collect_runs(grid_.coords_of_linear(cell), runs);
+      Buffer& buf = *buffer;
       for (std::size_t k = fluid_bins_.begin(cell); k < fluid_bins_.end(cell); ++k) {
         const std::size_t i = nb_ + k;
-        Mat<S, D> grad = Mat<S, D>::Zero();
-        auto sum_group = [&](const detail::CellBins& bins, std::size_t offset) {
-          grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
-                                                   const Vector& shift) {
-            for (std::size_t jj = bins.begin(first); jj < bins.end(last); ++jj) {
-              const std::size_t j = offset + jj;
-              Vector rij, vji;
-              for (int d = 0; d < D; ++d) {
-                rij[d] = x_[std::size_t(d)][i] - x_[std::size_t(d)][j] - shift[d];
-                vji[d] = v_[std::size_t(d)][j] - v_[std::size_t(d)][i];
-              }
-              const S r2 = rij.squaredNorm();
-              if (r2 >= r2max || j == i) continue;
-              const S fac = c_.kernel.grad_factor(std::sqrt(r2)) / rho_[j];
-              grad.noalias() += (fac * vji) * rij.transpose();
-            }
-          });
+        const S vxi = vs[0][i], vyi = vs[1][i], vzi = D == 3 ? vs[2][i] : S(0);
+        // G_ab = sum_b (m_b/rho_b) (v_b - v_a)_a (grad_a W)_b, accumulated without m.
+        S g[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+        auto sweep = [&] {
+          S g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0, g5 = 0, g6 = 0, g7 = 0, g8 = 0;
+#pragma omp simd reduction(+ : g0, g1, g2, g3, g4, g5, g6, g7, g8)
+          for (int q = 0; q < buf.n; ++q) {
+            const std::size_t j = buf.j[q];
+            const S f = kernel.grad_factor(std::sqrt(buf.r2[q])) / rho[j];
+            const S wx = f * buf.rx[q], wy = f * buf.ry[q], wz = f * buf.rz[q];
+            const S ux = vs[0][j] - vxi, uy = vs[1][j] - vyi;
+            const S uz = D == 3 ? vs[2][j] - vzi : S(0);
+            g0 += ux * wx;
+            g1 += ux * wy;
+            g2 += ux * wz;
+            g3 += uy * wx;
+            g4 += uy * wy;
+            g5 += uy * wz;
+            g6 += uz * wx;
+            g7 += uz * wy;
+            g8 += uz * wz;
+          }
+          const S add[9] = {g0, g1, g2, g3, g4, g5, g6, g7, g8};
+          for (int q = 0; q < 9; ++q) g[q] += add[q];
+          buf.n = 0;
         };
-        sum_group(fluid_bins_, nb_);
-        if (nb_ > 0) sum_group(boundary_bins_, 0);
-        if (ng_ > 0) sum_group(ghost_bins_, nb_ + nf_);
-        grad *= mass_;
+        buf.n = 0;
+        for (int r = 0; r < nruns; ++r) {
+          const Run& run = runs[std::size_t(r)];
+          const S xi = xs[0][i] - run.shift[0], yi = xs[1][i] - run.shift[1];
+          const S zi = D == 3 ? xs[2][i] - run.shift[D - 1] : S(0);
+          for (const auto& [jb, je] : {std::pair{nb_ + run.fb, nb_ + run.fe},
+                                       std::pair{run.bb, run.be},
+                                       std::pair{ghost0 + run.gb, ghost0 + run.ge}}) {
+            for (std::size_t j = jb; j < je;) {
+              j = detail::compact_within<S, D>(xi, yi, zi, xs[0], xs[1], xs[2], j, je, r2max, buf);
+              if (buf.full()) sweep();
+            }
+          }
+        }
+        sweep();
+        Mat<S, D> grad;
+        for (int a = 0; a < D; ++a) {
+          for (int b2 = 0; b2 < D; ++b2) grad(a, b2) = mass_ * g[3 * a + b2];
+        }
         const Mat<S, D> strain = (grad + grad.transpose()) / 2;
         const Mat<S, D> tau = c_.viscosity.sps_stress(strain, rho_[i]) / (rho_[i] * rho_[i]);
         for (int q = 0; q < tau_size; ++q) {
