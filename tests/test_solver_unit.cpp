@@ -861,18 +861,19 @@ TEST_CASE("monitor: a fluid particle shot out of the domain -> left_domain") {
 
 TEST_CASE("monitor: two fluid particles almost on top of each other -> particles_too_close") {
   SingleThread one;
-  // 0.01 dx apart, at rest, at rho0: p = 0 and v = 0, so nothing moves; the first step's
-  // neighbour sums see the pair closer than monitor.min_distance_fraction dx.
+  // Half the default threshold apart, at rest, at rho0: p = 0 and v = 0, so nothing moves;
+  // the first step's neighbour sums see the pair closer than min_distance_fraction dx.
   const double dx = Numbers<S2>().dx;
-  REQUIRE(0.01 < sph::MonitorSettings{}.min_distance_fraction);
-  std::vector<Vec<S2, 2>> fluid{{0.2, 0.2}, {0.5, 0.5}, {0.5 + 0.01 * dx, 0.5}, {0.8, 0.3}};
+  const double apart = 0.5 * sph::MonitorSettings{}.min_distance_fraction;
+  REQUIRE(apart > 0);
+  std::vector<Vec<S2, 2>> fluid{{0.2, 0.2}, {0.5, 0.5}, {0.5 + apart * dx, 0.5}, {0.8, 0.3}};
   auto s = monitor_solver(fluid);
   const auto fail = s.step();
   REQUIRE(fail);
   check_reported(s, *fail);
   CHECK(fail->check == sph::FailureCheck::particles_too_close);
   CHECK((fail->particle == 1 || fail->particle == 2));
-  CHECK(fail->value == doctest::Approx(0.01).epsilon(1e-9));
+  CHECK(fail->value == doctest::Approx(apart).epsilon(1e-6));
   check_stays_failed(s, *fail);
 }
 

@@ -354,9 +354,9 @@ struct Poiseuille {
 
 // dx = L/80, h = 1.5 dx (Wendland C2), wall rows on the plates. Measured (docs/validation.md):
 // steady, t = 1 s: 0.0197 of vmax at mid channel; the transient at t = 0.0225, 0.045, 0.1125,
-// 0.225 s: TRANSIENT. What is left is the discretisation: the eta^2 = 0.01 h^2 of the Lo &
-// Shao term and the lattice give 0.984 of the Laplacian (+1.6 %), the zero-velocity wall rows
-// below the plate the rest (0.4 % at L/80, 0.8 % at L/40).
+// 0.225 s: 0.0017, 0.0024, 0.0054, 0.0125. What is left is the discretisation: the eta^2 = 0.01 h^2
+// of the Lo & Shao term and the lattice give 0.985 of the Laplacian (+1.5 %, whatever dx), the
+// zero-velocity wall rows below the plate the rest (about 0.5 % at L/80, 0.9 % at L/40).
 TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris et al. (1997)") {
   const auto t0 = std::chrono::steady_clock::now();
   const Poiseuille setup{80};  // dx = L / 80
@@ -441,12 +441,13 @@ std::vector<SurgePoint> load_martin_moyce() {
 }
 
 // Target NOT met (docs/validation.md): at dx = a/40 the best single shift in [0, 0.2] leaves a
-// largest error of 5.78 % at shift 0.18 (front: gap walk, builders' wall convention). The
-// experiment lags the instantaneous release by 0.17-0.29 in T from T = 0.84 on, but by 0.00-0.01 at
-// T = 0.41: no single shift follows its gradual start, and finer particles (a/50, a/60) make the
-// simulated front faster and the best error larger. The other front definition and wall
-// convention printed here do not change that (one of the four combinations gets below 5 % at
-// a/40 only, not at a/50 or a/60). Run with --no-skip.
+// largest error of 5.78 % at shift 0.18 (front "gap", builders' wall convention; a/50: 5.80 % at
+// 0.18, a/60: 6.07 % at 0.20). The experiment lags the instantaneous release by 0.17-0.29 in T
+// from T = 0.84 on, but by 0.00-0.01 at T = 0.41: no single shift follows its gradual start, and
+// finer particles make the simulated front faster. The other front definition and wall
+// convention printed here do not change that: the best of the four combinations ("body", wall
+// surface on the wall row) gives 4.66 % at a/40 but 5.27 % at a/50 and 5.35 % at a/60.
+// Run with --no-skip.
 TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Moyce (1952)" *
           doctest::skip()) {
   const auto t0 = std::chrono::steady_clock::now();
