@@ -17,7 +17,8 @@ using dambreak::Options;
 using dambreak::RunResult;
 
 constexpr const char* usage = R"(usage: sph-dambreak [options]
-       sph-dambreak study [options] [--dx-list A,B,...]
+       sph-dambreak study [options] [--dx-list A,B,...] [--with-delta]
+       sph-dambreak stability [options]
 
 MARIN dam break with a box obstacle (Kleefsman et al. 2005), weakly compressible SPH.
 
@@ -51,6 +52,9 @@ Options (default in brackets):
 Study options:
   --dx-list A,B,...   spacings to run every case at              [0.04]
   --with-delta        also run the delta-SPH variant of each (integrator, viscosity)
+stability: for each of the 12 cases, the largest Courant number in [0.05, 1] for which a
+  run of --t-end seconds (default 1) completes without the monitor firing, by bisection
+  (6 halvings); writes stability.csv and stability.md in --out.
 Outputs: gauges.csv, pressure.csv, run.json (and particles_*.vtu, particles.pvd).
 Exit status: 0 completed, 2 bad option, 3 the run was unstable (see run.json).
 )";
@@ -173,6 +177,66 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
   return 0;
 }
 
+/// Largest Courant number in [0.05, 1] that runs base.t_end without the monitor firing,
+/// for each of the 12 cases, by bisection.
+int stability(Options base) {
+  namespace fs = std::filesystem;
+  const std::string root = base.out;
+  fs::create_directories(root);
+  std::ofstream csv(fs::path(root) / "stability.csv");
+  std::ofstream md(fs::path(root) / "stability.md");
+  csv << "case,integrator,filter,viscosity,dx,t_end,max_stable_courant,first_unstable_courant,"
+         "diagnosis\n";
+  md << "| case | composition | largest stable Courant | smallest unstable tried | diagnosis there |\n"
+     << "|---|---|---|---|---|\n";
+  for (int n = 1; n <= 12; ++n) {
+    Options o = base;
+    apply_case(o, n);
+    o.progress = false;
+    auto stable = [&](double courant, std::string& diagnosis) {
+      Options t = o;
+      t.courant = courant;
+      t.out = root + "/runs/case" + std::to_string(n);
+      const RunResult r = run(t);
+      std::cerr << "[stability] case " << n << " C = " << courant << ": " << r.status << "\n";
+      diagnosis = r.diagnosis;
+      return r.status == "completed";
+    };
+    std::string diag, unstable_diag;
+    double lo = 0, hi = 1;
+    if (stable(1.0, diag)) {
+      lo = 1;
+      hi = NAN;
+    } else {
+      unstable_diag = diag;
+      if (stable(0.05, diag)) {
+        lo = 0.05;
+        for (int it = 0; it < 6; ++it) {
+          const double mid = (lo + hi) / 2;
+          if (stable(mid, diag)) {
+            lo = mid;
+          } else {
+            hi = mid;
+            unstable_diag = diag;
+          }
+        }
+      } else {
+        hi = 0.05;
+        unstable_diag = diag;
+      }
+    }
+    auto num = [](double v) { return dambreak::json_number(v); };
+    csv << n << ',' << o.integrator << ',' << o.filter << ',' << o.viscosity << ',' << o.dx << ','
+        << o.t_end << ',' << num(lo) << ',' << num(hi) << ",\"" << unstable_diag << "\"\n";
+    md << "| " << n << " | " << composition_name(o) << " | " << (lo > 0 ? num(lo) : "< 0.05")
+       << " | " << num(hi) << " | " << unstable_diag << " |\n";
+    csv.flush();
+    md.flush();
+  }
+  std::cout << "stability written to " << root << "/stability.csv and stability.md\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -181,10 +245,16 @@ int main(int argc, char** argv) {
   std::vector<double> dxs{0.04};
   std::vector<std::string> args(argv + 1, argv + argc);
   std::size_t k = 0;
+  bool is_stability = false;
   if (!args.empty() && args[0] == "study") {
     is_study = true;
     o.out = "out/study";
     o.t_end = 6;
+    k = 1;
+  } else if (!args.empty() && args[0] == "stability") {
+    is_stability = true;
+    o.out = "out/stability";
+    o.t_end = 1;
     k = 1;
   }
   auto value = [&](const std::string& opt) -> std::string {
@@ -276,6 +346,7 @@ int main(int argc, char** argv) {
 #endif
   try {
     if (is_study) return study(o, dxs, with_delta);
+    if (is_stability) return stability(o);
     const RunResult r = run(o);
     print_result(o, r);
     return r.status == "completed" ? 0 : 3;
