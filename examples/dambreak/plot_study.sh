@@ -3,6 +3,7 @@
 #   DIR/charts/gauges_<run>.png   H2, H4 and P1 of each completed run against the measurements
 #   DIR/charts/speed_accuracy.png wall time against error (mean NRMSE of H2 and H4), every run a
 #                                 point, the fastest-for-its-accuracy runs joined
+#   DIR/charts/stability.png      largest stable Courant number per case, if DIR/stability.csv
 # usage: plot_study.sh STUDY_DIR [MEASURED_CSV]
 set -euo pipefail
 dir=${1:?usage: plot_study.sh STUDY_DIR [MEASURED_CSV]}
@@ -60,4 +61,25 @@ plot "$tmp/points.dat" u 1:(\$4 == 1 ? \$2 : 1/0) w p pt 7 ps 1.5 lc rgb "blue" 
      "$tmp/front.dat" u 1:2 w l lc rgb "blue" t "fastest for its accuracy", \
      "$tmp/points.dat" u 1:2:3 w labels offset 1,0.5 left font ",8" notitle
 GP
+
+# Stability chart, when DIR/stability.csv (from `sph-dambreak stability`) is there: the largest
+# Courant number each composition runs without the monitor firing.
+if [ -f "$dir/stability.csv" ]; then
+  awk -F, 'NR > 1 { c = ($7 == "null" ? 0 : $7); printf "%d %s \"%s\"\n", $1, c, $2 " + " $3 " + " $4 }' \
+    "$dir/stability.csv" > "$tmp/stab.dat"
+  gnuplot <<GP
+set terminal png size 1100,650
+set output "$dir/charts/stability.png"
+set title "Largest stable Courant number (bisection; short run at a coarse dx)"
+set ylabel "Courant number"
+set yrange [0:1.05]
+set xrange [0.3:12.7]
+set xtics 1
+set xlabel "case"
+set style fill solid 0.6
+set boxwidth 0.7
+plot "$tmp/stab.dat" u 1:2 w boxes lc rgb "steelblue" notitle, \
+     "$tmp/stab.dat" u 1:(\$2 + 0.02):3 w labels rotate by 90 left font ",8" notitle
+GP
+fi
 echo "charts written to $dir/charts"
