@@ -69,4 +69,19 @@ assert 900 < lo and hi < 1100, f"density range {lo}..{hi}"
 kind = pd.GetArray("kind")
 fluid = sum(1 for i in range(n) if kind.GetValue(i) == 0)
 assert fluid == run["particles"]["fluid"], "kind marks the fluid particles"
-print("dambreak smoke: 1 passed, 0 failed")
+# Bad options: exit status 2 and a message naming the option and the allowed range.
+bad = [(["--dx", "0"], "--dx", "[0.005, 0.2]"), (["--dx", "abc"], "--dx", "metres"),
+       (["--case", "13"], "--case", "1..12"), (["--case", "2.5"], "--case", "1..12"),
+       (["--t-end", "-1"], "--t-end", "(0, 20]"), (["--courant", "1.5"], "--courant", "(0, 1]"),
+       (["--threads", "0"], "--threads", "[1, 1024]"), (["--integrator", "euler"], "--integrator", "symplectic"),
+       (["--filter", "x"], "--filter", "mls"), (["--viscosity", "x"], "--viscosity", "artificial"),
+       (["--kernel", "x"], "--kernel", "wendland"), (["--vtk-every", "-2"], "--vtk-every", "[0, 20]"),
+       (["--density-band", "0"], "--density-band", "(0, 1]"), (["--frobnicate"], "option", "unknown"),
+       (["--dx"], "--dx", "needs a value")]
+for args, name, allowed in bad:
+    r = subprocess.run([exe] + args, capture_output=True, text=True)
+    assert r.returncode == 2, f"{args}: exit {r.returncode}"
+    assert name in r.stderr and allowed in r.stderr, f"{args}: message {r.stderr!r}"
+help_text = subprocess.run([exe, "--help"], capture_output=True, text=True)
+assert help_text.returncode == 0 and "--half" in help_text.stdout and "--case" in help_text.stdout
+print("dambreak smoke: 2 passed, 0 failed")

@@ -34,6 +34,7 @@ struct Options {
   long max_steps = 100000000;
   double courant = 0.2;
   double alpha = 0.1;
+  double density_band = 0.3;  // monitor: fluid density must stay in rho0 (1 -+ band)
   double min_distance = 0;  // monitor: pairs closer than this fraction of dx fail (0: off)
   double sample_every = 0.002;
   double vtk_every = 0;
@@ -355,6 +356,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   par.gravity = Vector(0, 0, S(-g));
   par.courant = S(o.courant);
   par.monitor.min_distance_fraction = o.min_distance;
+  par.monitor.density_band = o.density_band;
   const S margin = S(4) * h;
   par.domain.lo = Vector(-margin, -margin, -margin);
   par.domain.hi = Vector(S(tank_length) + margin, S(tank_width) + margin, S(1.6));

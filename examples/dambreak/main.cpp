@@ -37,6 +37,8 @@ Options (default in brackets):
   --max-steps N       stop after N steps, >= 1                   [unlimited]
   --courant C         Courant number, in (0, 1]                  [0.2]
   --alpha A           artificial viscosity alpha, in [0, 10]     [0.1]
+  --density-band B    monitor: fail when a fluid density leaves rho0 (1 -+ B),
+                      in (0, 1]                                  [0.3]
   --min-distance F    monitor: fail when two particles are closer than F dx,
                       in [0, 1]; 0 = off (see docs/dambreak.md) [0]
   --out DIR           output folder                              [out/dambreak]
@@ -308,6 +310,8 @@ int main(int argc, char** argv) {
       o.courant = number(a, value(a), 0, 1, true, "must be a number in (0, 1]");
     } else if (a == "--alpha") {
       o.alpha = number(a, value(a), 0, 10, false, "must be a number in [0, 10]");
+    } else if (a == "--density-band") {
+      o.density_band = number(a, value(a), 0, 1, true, "must be a fraction in (0, 1]");
     } else if (a == "--min-distance") {
       o.min_distance = number(a, value(a), 0, 1, false, "must be a fraction of dx in [0, 1]");
     } else if (a == "--out") {
