@@ -893,8 +893,8 @@ TEST_CASE("monitor: the fastest particle moving beyond the skin is the one repor
   SingleThread one;
   // A 6 x 6 block at rest at rho0 (no force, no motion) near the origin and one isolated fluid
   // particle at (0.8, 0.8) moving at c0. Nothing interacts with it, so mu_max = 0 and
-  // dt = 0.2 h / c0, so 2 dt |v| = 0.4 h: 4 times the skin 0.1 h. It is the only moving
-  // particle, and it sorts after the block, so it is not the first fluid particle.
+  // dt = C h / c0, so 2 dt |v| = 2 C h against the default skin h max(0.1, 0.6 C). It is the
+  // only moving particle, and it sorts after the block, so it is not the first fluid particle.
   const Numbers<S2> n;
   std::vector<Vec<S2, 2>> fluid = sph::fill_box(sph::Box<S2, 2>{{0.1, 0.1}, {0.16, 0.16}}, n.dx);
   std::vector<Vec<S2, 2>> vel(fluid.size(), Vec<S2, 2>::Zero());
@@ -906,7 +906,8 @@ TEST_CASE("monitor: the fastest particle moving beyond the skin is the one repor
   REQUIRE(fail);
   check_reported(s, *fail);
   CHECK(fail->check == sph::FailureCheck::moved_beyond_skin);
-  CHECK(fail->value == doctest::Approx(4.0).epsilon(1e-9));
+  const double courant = double(s.parameters().courant);
+  CHECK(fail->value == doctest::Approx(2 * courant / std::max(0.1, 0.6 * courant)).epsilon(1e-6));
   CHECK(fail->particle == fast);
   check_stays_failed(s, *fail);
 }

@@ -346,7 +346,8 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   const S dx = S(o.dx), h = S(o.h_over_dx * o.dx);
   const S c0 = S(10 * std::sqrt(g * water_depth));
   const sph::Tait<S> eos(S(rho0), c0);
-  const S reach = S(2.2) * h;  // support radius 2h plus the default skin 0.1 h
+  // Support radius 2h plus the solver's default skin, h max(0.1, 0.6 courant).
+  const S reach = h * (S(2) + std::max(S(0.1), S(0.6) * S(o.courant)));
   const auto init = marin_particles(dx, eos, o.half ? reach : S(0));
   sph::SolverParameters<S, D> par;
   par.dx = dx;

@@ -19,7 +19,7 @@ struct SolverParameters {
   S c0 = 0;                                 ///< reference sound speed [m/s]
   Vec<S, D> gravity = Vec<S, D>::Zero();    ///< body force [m/s^2]
   S courant = S(0.2);                       ///< C in dt = C min(dt_f, dt_cv)
-  S skin = -1;                              ///< neighbour-search skin [m]; < 0: 0.1 h
+  S skin = -1;  ///< neighbour-search skin [m]; < 0: h max(0.1, 0.6 courant)
   Domain<S, D> domain{};                    ///< particles must stay inside; periodic axes wrap
   MonitorSettings monitor{};                ///< stability checks
   /// A symmetry plane x[symmetry_axis] = symmetry_position (-1: none): the fluid on its low

@@ -105,7 +105,9 @@ class Solver {
       : c_(std::move(components)), p_(params) {
     validate(init);
     radius_ = c_.kernel.support_radius();
-    skin_ = p_.skin < 0 ? S(0.1) * p_.h : p_.skin;
+    // A particle moves at most dt |v| <= C h |v| / c0 per step; the default skin covers two
+    // particles approaching at Mach 0.3 each (2 C h 0.3), and at least 0.1 h.
+    skin_ = p_.skin < 0 ? p_.h * std::max(S(0.1), S(0.6) * p_.courant) : p_.skin;
     grid_ = CellGrid<S, D>(p_.domain, radius_ + skin_);
     mass_ = p_.rho0 * std::pow(p_.dx, S(D));
     nb_ = init.boundary.size();
