@@ -45,9 +45,9 @@ done
 awk -F, 'NR > 1 && $11 != "null" && $12 != "null" {
   err = ($11 + $12) / 2; label = ($1 == 0 ? $2 "+" $3 "+" $4 : "case " $1) " dx " $5;
   if ($7 != "completed") label = label " (unstable)";
-  printf "%.6f %.3f \"%s\" %s\n", err, $9, label, ($7 == "completed" ? 1 : 2) }' "$dir/study.csv" |
+  printf "%.6f %.3f %s \"%s\"\n", err, $9, ($7 == "completed" ? 1 : 2), label }' "$dir/study.csv" |
   sort -g > "$tmp/points.dat"
-awk 'BEGIN { best = 1e300 } $4 == 1 { if ($2 < best) { best = $2; print } }' "$tmp/points.dat" > "$tmp/front.dat"
+awk 'BEGIN { best = 1e300 } $3 == 1 { if ($2 < best) { best = $2; print } }' "$tmp/points.dat" > "$tmp/front.dat"
 gnuplot <<GP
 set terminal png size 1100,750
 set output "$dir/charts/speed_accuracy.png"
@@ -56,10 +56,10 @@ set xlabel "error (mean NRMSE of H2, H4)"
 set ylabel "wall time [s]"
 set logscale y
 set key top right
-plot "$tmp/points.dat" u 1:(\$4 == 1 ? \$2 : 1/0) w p pt 7 ps 1.5 lc rgb "blue" t "completed", \
-     "$tmp/points.dat" u 1:(\$4 == 2 ? \$2 : 1/0) w p pt 6 ps 1.5 lc rgb "red" t "unstable (error over the time reached)", \
+plot "$tmp/points.dat" u 1:(\$3 == 1 ? \$2 : 1/0) w p pt 7 ps 1.5 lc rgb "blue" t "completed", \
+     "$tmp/points.dat" u 1:(\$3 == 2 ? \$2 : 1/0) w p pt 6 ps 1.5 lc rgb "red" t "unstable (error over the time reached)", \
      "$tmp/front.dat" u 1:2 w l lc rgb "blue" t "fastest for its accuracy", \
-     "$tmp/points.dat" u 1:2:3 w labels offset 1,0.5 left font ",8" notitle
+     "$tmp/points.dat" u 1:2:4 w labels offset 1,0.5 left font ",8" notitle
 GP
 
 # Stability chart, when DIR/stability.csv (from `sph-dambreak stability`) is there: the largest
