@@ -11,6 +11,8 @@
 /// evaluations_per_step times per step.
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -117,27 +119,7 @@ static_assert(sph::Integrator<sph::Verlet<double, 2>, Sys>,
 static_assert(sph::Integrator<sph::Symplectic<double, 2>, Sys>,
               "Symplectic must advance any IntegrableSystem");
 
-/// The integrators run an OpenMP parallel region per loop; for these tiny systems a single
-/// thread avoids the fork/join cost (and waiting on cores the other tests' threads hold).
-class SingleThread {
- public:
-  SingleThread() {
-#ifdef _OPENMP
-    saved_ = omp_get_max_threads();
-    omp_set_num_threads(1);
-#endif
-  }
-  ~SingleThread() {
-#ifdef _OPENMP
-    omp_set_num_threads(saved_);
-#endif
-  }
-  SingleThread(const SingleThread&) = delete;
-  SingleThread& operator=(const SingleThread&) = delete;
-
- private:
-  int saved_ = 1;
-};
+using sph_test::SingleThread;
 
 constexpr double t_end = 3.0;
 const std::vector<double> omegas{1.0, 2.5, 0.7};  // particle 0 is the fixed one where used

@@ -4,6 +4,8 @@
 /// composition pays for, the stability monitor and the rejection of bad input.
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -24,28 +26,7 @@
 
 namespace {
 
-/// The scenes here are tiny (<= 1e3 particles): one OpenMP thread avoids the fork/join cost of
-/// each parallel loop, which dominates when the machine's cores are busy. The results do not
-/// depend on the thread count (every particle sums its own neighbours).
-class SingleThread {
- public:
-  SingleThread() {
-#ifdef _OPENMP
-    saved_ = omp_get_max_threads();
-    omp_set_num_threads(1);
-#endif
-  }
-  ~SingleThread() {
-#ifdef _OPENMP
-    omp_set_num_threads(saved_);
-#endif
-  }
-  SingleThread(const SingleThread&) = delete;
-  SingleThread& operator=(const SingleThread&) = delete;
-
- private:
-  int saved_ = 1;
-};
+using sph_test::SingleThread;
 
 constexpr double rho0 = 1000;
 
