@@ -48,7 +48,7 @@ awk -F, 'NR > 1 && $11 != "null" && $12 != "null" {
   printf "%.6f %.3f %s \"%s\"\n", err, $9, ($7 == "completed" ? 1 : 2), label }' "$dir/study.csv" |
   sort -g > "$tmp/points.dat"
 awk 'BEGIN { best = 1e300 } $3 == 1 { if ($2 < best) { best = $2; print } }' "$tmp/points.dat" > "$tmp/front.dat"
-gnuplot <<GP
+[ -s "$tmp/points.dat" ] && gnuplot <<GP
 set terminal png size 1100,750
 set output "$dir/charts/speed_accuracy.png"
 set title "MARIN dam break: wall time against error (mean NRMSE of H2 and H4 over the time reached)"
@@ -72,7 +72,7 @@ set terminal png size 1100,650
 set output "$dir/charts/stability.png"
 set title "Largest stable Courant number (bisection; short run at a coarse dx)"
 set ylabel "Courant number"
-set yrange [0:1.05]
+set yrange [0:1.5]
 set xrange [0.3:12.7]
 set xtics 1
 set xlabel "case"
