@@ -3,13 +3,14 @@
 # Google Benchmark JSON of each into out/bench/, then prints a summary table. Run it on a quiet
 # machine: the numbers are only as good as the machine is idle (see docs/performance.md).
 #
-#   scripts/bench.sh                    # Release build in build/, full run (~8 minutes on 2 cores)
+#   scripts/bench.sh                    # Release build in build/, full run (~3 minutes on 2 cores)
 #   scripts/bench.sh --quick            # every benchmark once, a few seconds each (functional check)
 #   scripts/bench.sh --only solver      # one binary: kernels | neighbour | solver (repeatable)
-#   scripts/bench.sh --large            # bench_solver also at N = 1e6 (adds a few minutes)
+#   scripts/bench.sh --large            # bench_solver also at N = 1e6 (adds about a minute)
 #   scripts/bench.sh --summary          # no build or run: print the table of the JSON in out/bench/
 #   scripts/bench.sh -- ARGS...         # ARGS go to every benchmark binary, e.g.
 #                                       #   -- --benchmark_filter=N:150000 --benchmark_repetitions=3
+#                                       # (with repetitions the table shows the medians)
 #
 # Environment: SPH_BUILD_DIR (default build), SPH_BENCH_OUT (default out/bench), SPH_JOBS.
 # Outputs in out/bench/: bench_<name>.json (Google Benchmark JSON), summary.md (the table),
@@ -27,7 +28,7 @@ QUICK=0
 RUN=1
 EXTRA=()
 
-usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -115,8 +116,19 @@ for name in ("kernels", "neighbour", "solver"):
     if not os.path.exists(path):
         continue
     data = json.load(open(path))
-    runs = [b for b in data.get("benchmarks", []) if b.get("run_type", "iteration") == "iteration"]
-    emit(f"## bench_{name} ({len(runs)} benchmarks, {data['context'].get('date', '')})")
+    # With --benchmark_repetitions, one row per benchmark: the median aggregate.
+    allruns = data.get("benchmarks", [])
+    medians = {b["run_name"]: b for b in allruns if b.get("aggregate_name") == "median"}
+    runs, seen = [], set()
+    for b in allruns:
+        key = b.get("run_name", b["name"])
+        if key in seen or b.get("run_type") == "aggregate" and key not in medians:
+            continue
+        seen.add(key)
+        runs.append(medians.get(key, b))
+    reps = max((b.get("repetitions", 1) for b in allruns), default=1)
+    note = f", median of {reps} repetitions" if medians else ""
+    emit(f"## bench_{name} ({len(runs)} benchmarks{note}, {data['context'].get('date', '')})")
     emit()
     if name == "solver":
         emit("| benchmark | N | threads | ms | fluid evals/s | particle evals/s | pairs/s | particle-steps/s | B/particle |")
@@ -131,7 +143,7 @@ for name in ("kernels", "neighbour", "solver"):
         t = b["real_time"] if "real_time" in b else b["cpu_time"]
         unit = b.get("time_unit", "ns")
         if name == "solver":
-            fam = b["name"].split("/N:")[0]
+            fam = b.get("run_name", b["name"]).split("/N:")[0]
             g = lambda k: b.get(k, 0.0)
             emit(f"| {fam} | {int(g('N'))} | {int(g('threads'))} | {t:.4g} | {si(g('fluid_evals_per_s'))} | "
                  f"{si(g('particle_evals_per_s'))} | {si(g('pairs_per_s'))} | "
@@ -145,7 +157,7 @@ for name in ("kernels", "neighbour", "solver"):
                     "per_family_instance_index", "aggregate_name", "label"}
             counters = ", ".join(f"{k}={si(v)}" for k, v in b.items()
                                  if k not in skip and isinstance(v, (int, float)))
-            emit(f"| {b['name']} | {t:.4g} {unit} | {counters} |")
+            emit(f"| {b.get('run_name', b['name'])} | {t:.4g} {unit} | {counters} |")
     emit()
 
 with open(os.path.join(out, "summary.md"), "w") as f:
