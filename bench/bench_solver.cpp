@@ -1,7 +1,7 @@
 // Solver benchmarks on the MARIN 3D dam-break particle set (examples/dambreak): Wendland C2,
 // h = 1.3 dx, Tait, dynamic boundaries (two layers), sized by dx to N total particles.
 //
-//   build/bench/bench_solver                                        # default run, ~5 minutes
+//   build/bench/bench_solver                                        # default run, ~1.5 minutes
 //   build/bench/bench_solver --benchmark_filter='rates/float/artificial/none/N:150000'
 //   build/bench/bench_solver --benchmark_filter='N:1000000'         # the N = 1e6 cases (opt-in)
 //   SPH_BENCH_LARGE=1 build/bench/bench_solver                      # everything, N = 1e6 too
