@@ -14,6 +14,7 @@ option(SPH_BUILD_DOCS "Add the sph_doc target (API reference, needs Doxygen)" ${
 option(SPH_INSTALL "Generate the install rules and the CMake package" ${SPH_TOP_LEVEL})
 option(SPH_NATIVE "Compile tests, examples and benchmarks for this machine's processor (-march=native)" ON)
 option(SPH_WARNINGS_AS_ERRORS "Treat warnings as errors in tests, examples and benchmarks" OFF)
+option(SPH_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(SPH_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -48,6 +49,13 @@ add_library(sph_project_flags INTERFACE)
 target_compile_options(sph_project_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${SPH_WARNINGS_AS_ERRORS}>:-Werror>
   $<$<BOOL:${SPH_NATIVE}>:-march=native -mprefer-vector-width=512>)
+if(SPH_SANITIZE)
+  set(SPH_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # GCC 12 reports false maybe-uninitialized warnings inside Eigen's AVX-512 code when the
+  # sanitizers instrument it.
+  target_compile_options(sph_project_flags INTERFACE ${SPH_SANITIZER_FLAGS} -Wno-maybe-uninitialized)
+  target_link_options(sph_project_flags INTERFACE ${SPH_SANITIZER_FLAGS})
+endif()
 
 if(SPH_BUILD_TESTS)
   enable_testing()

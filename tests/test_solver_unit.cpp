@@ -4,8 +4,6 @@
 /// composition pays for, the stability monitor and the rejection of bad input.
 #include <doctest/doctest.h>
 
-#include "test_support.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,6 +15,8 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include "test_support.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -63,15 +63,22 @@ sph::SolverParameters<S, D> parameters(const Numbers<S>& n, S lo, S hi, S g = 0)
 
 /// Components of a solver type: WendlandC2(h), Tait(rho0, c0), dynamic boundary, and the given
 /// viscosity, density treatment and transport; the integrator default-constructed.
-template <class Sol, class Visc, class Dens = sph::NoDensityTreatment, class Transport = sph::NoXsph>
+template <class Sol, class Visc, class Dens = sph::NoDensityTreatment,
+          class Transport = sph::NoXsph>
 typename Sol::ComponentsType components(const Numbers<typename Sol::scalar_type>& n, Visc visc,
                                         Dens dens = {}, Transport tr = {}) {
   using S = typename Sol::scalar_type;
   constexpr int D = Sol::dimension;
   // direct-initialised: Verlet's default constructor is explicit, so `{}` would not do
-  using Integ = std::remove_reference_t<decltype(std::declval<typename Sol::ComponentsType&>().integrator)>;
-  return {sph::WendlandC2<S, D>(n.h), sph::Tait<S>(S(rho0), n.c0), visc, dens, Integ(),
-          sph::DynamicBoundary<S>(S(rho0)), tr};
+  using Integ =
+      std::remove_reference_t<decltype(std::declval<typename Sol::ComponentsType&>().integrator)>;
+  return {sph::WendlandC2<S, D>(n.h),
+          sph::Tait<S>(S(rho0), n.c0),
+          visc,
+          dens,
+          Integ(),
+          sph::DynamicBoundary<S>(S(rho0)),
+          tr};
 }
 
 template <class S>
@@ -111,7 +118,8 @@ sph::InitialParticles<S, D> random_block(const Numbers<S>& n, int count, S origi
 template <class Sol>
 Vec<double, Sol::dimension> total_momentum(const Sol& s) {
   Vec<double, Sol::dimension> p = Vec<double, Sol::dimension>::Zero();
-  for (std::size_t i = s.boundary_count(); i < s.size(); ++i) p += double(s.mass()) * s.velocity(i).template cast<double>();
+  for (std::size_t i = s.boundary_count(); i < s.size(); ++i)
+    p += double(s.mass()) * s.velocity(i).template cast<double>();
   return p;
 }
 
@@ -139,7 +147,8 @@ void check_momentum(Sol& s, int steps) {
   CHECK(force.norm() <= 1e-12 * force_scale);
 
   double p_scale = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) p_scale += double(s.mass()) * double(s.velocity(i).norm());
+  for (std::size_t i = 0; i < s.size(); ++i)
+    p_scale += double(s.mass()) * double(s.velocity(i).norm());
   const Vec<double, D> p0 = total_momentum(s);
   for (int k = 0; k < steps; ++k) {
     const auto fail = s.step();
@@ -161,19 +170,22 @@ void momentum_all_integrators(MakeVisc make_visc, Transport tr) {
   const auto init = random_block<double, D>(n, count, 0.1, 0.2, 1.0, 0.01, 7u + unsigned(D));
   const auto par = parameters<double, D>(n, 0.0, 0.3);
   {
-    using Sol = SolverOf<double, D, Visc, sph::NoDensityTreatment, sph::PredictorCorrector<double, D>, Transport>;
+    using Sol = SolverOf<double, D, Visc, sph::NoDensityTreatment,
+                         sph::PredictorCorrector<double, D>, Transport>;
     Sol s(components<Sol>(n, make_visc(n), sph::NoDensityTreatment{}, tr), par, init);
     INFO("predictor-corrector");
     check_momentum(s, 20);
   }
   {
-    using Sol = SolverOf<double, D, Visc, sph::NoDensityTreatment, sph::Verlet<double, D>, Transport>;
+    using Sol =
+        SolverOf<double, D, Visc, sph::NoDensityTreatment, sph::Verlet<double, D>, Transport>;
     Sol s(components<Sol>(n, make_visc(n), sph::NoDensityTreatment{}, tr), par, init);
     INFO("verlet");
     check_momentum(s, 20);
   }
   {
-    using Sol = SolverOf<double, D, Visc, sph::NoDensityTreatment, sph::Symplectic<double, D>, Transport>;
+    using Sol =
+        SolverOf<double, D, Visc, sph::NoDensityTreatment, sph::Symplectic<double, D>, Transport>;
     Sol s(components<Sol>(n, make_visc(n), sph::NoDensityTreatment{}, tr), par, init);
     INFO("symplectic");
     check_momentum(s, 20);
@@ -187,14 +199,30 @@ TEST_CASE("solver: linear momentum is conserved without boundaries and gravity")
   auto art = [](const Numbers<double>& n) { return artificial(n); };
   auto lam = [](const Numbers<double>& n) { return laminar(n); };
   auto sps = [](const Numbers<double>& n) { return laminar_sps(n); };
-  SUBCASE("2D artificial") { momentum_all_integrators<2, sph::ArtificialViscosity<double>>(art, sph::NoXsph{}); }
-  SUBCASE("3D artificial") { momentum_all_integrators<3, sph::ArtificialViscosity<double>>(art, sph::NoXsph{}); }
-  SUBCASE("2D laminar") { momentum_all_integrators<2, sph::LaminarViscosity<double>>(lam, sph::NoXsph{}); }
-  SUBCASE("3D laminar") { momentum_all_integrators<3, sph::LaminarViscosity<double>>(lam, sph::NoXsph{}); }
-  SUBCASE("2D laminar + SPS") { momentum_all_integrators<2, sph::LaminarSpsViscosity<double>>(sps, sph::NoXsph{}); }
-  SUBCASE("3D laminar + SPS") { momentum_all_integrators<3, sph::LaminarSpsViscosity<double>>(sps, sph::NoXsph{}); }
-  SUBCASE("2D artificial + XSPH") { momentum_all_integrators<2, sph::ArtificialViscosity<double>>(art, sph::Xsph<double>(0.5)); }
-  SUBCASE("3D artificial + XSPH") { momentum_all_integrators<3, sph::ArtificialViscosity<double>>(art, sph::Xsph<double>(0.5)); }
+  SUBCASE("2D artificial") {
+    momentum_all_integrators<2, sph::ArtificialViscosity<double>>(art, sph::NoXsph{});
+  }
+  SUBCASE("3D artificial") {
+    momentum_all_integrators<3, sph::ArtificialViscosity<double>>(art, sph::NoXsph{});
+  }
+  SUBCASE("2D laminar") {
+    momentum_all_integrators<2, sph::LaminarViscosity<double>>(lam, sph::NoXsph{});
+  }
+  SUBCASE("3D laminar") {
+    momentum_all_integrators<3, sph::LaminarViscosity<double>>(lam, sph::NoXsph{});
+  }
+  SUBCASE("2D laminar + SPS") {
+    momentum_all_integrators<2, sph::LaminarSpsViscosity<double>>(sps, sph::NoXsph{});
+  }
+  SUBCASE("3D laminar + SPS") {
+    momentum_all_integrators<3, sph::LaminarSpsViscosity<double>>(sps, sph::NoXsph{});
+  }
+  SUBCASE("2D artificial + XSPH") {
+    momentum_all_integrators<2, sph::ArtificialViscosity<double>>(art, sph::Xsph<double>(0.5));
+  }
+  SUBCASE("3D artificial + XSPH") {
+    momentum_all_integrators<3, sph::ArtificialViscosity<double>>(art, sph::Xsph<double>(0.5));
+  }
 }
 
 // ---- the fast loops against the equations, evaluated pair by pair with BruteForce ----------
@@ -203,11 +231,11 @@ namespace {
 
 /// What the reference evaluation includes.
 struct Terms {
-  double alpha = 0;     ///< artificial viscosity (Eq. 10) when > 0
-  double nu = 0;        ///< laminar viscosity (Eq. 12) when > 0
-  bool sps = false;     ///< SPS stress (Eq. 13), Cs = 0.12, CI = 0.0066, dl = dx
-  double xsph = 0;      ///< XSPH epsilon when > 0
-  double delta = 0;     ///< delta-SPH coefficient when > 0
+  double alpha = 0;  ///< artificial viscosity (Eq. 10) when > 0
+  double nu = 0;     ///< laminar viscosity (Eq. 12) when > 0
+  bool sps = false;  ///< SPS stress (Eq. 13), Cs = 0.12, CI = 0.0066, dl = dx
+  double xsph = 0;   ///< XSPH epsilon when > 0
+  double delta = 0;  ///< delta-SPH coefficient when > 0
 };
 
 template <int D>
@@ -223,7 +251,8 @@ struct Reference {
 /// clamp; that density is also the rho_b of p_b / rho_b^2) and d rho/dt from their fluid
 /// neighbours; XSPH and delta-SPH sum over fluid neighbours only.
 template <class Sol>
-Reference<Sol::dimension> reference(const Sol& s, const Terms& t, const Numbers<double>& n, double g) {
+Reference<Sol::dimension> reference(const Sol& s, const Terms& t, const Numbers<double>& n,
+                                    double g) {
   constexpr int D = Sol::dimension;
   using V = Vec<double, D>;
   using M = sph::Mat<double, D>;
@@ -302,7 +331,8 @@ Reference<Sol::dimension> reference(const Sol& s, const Terms& t, const Numbers<
         const double coef = t.delta * h * c0 * rab.dot(gw) / (r2 + eta2) * m / rho[b];
         r.drho[a] += coef * psi;
         // psi is a difference of densities ~ rho0: its round-off scales with the operands
-        r.drho_scale[a] += std::abs(coef) * kappa * 2 * (rho[a] + rho[b] + std::abs(rho0 * g * rab[D - 1] / (c0 * c0)));
+        r.drho_scale[a] += std::abs(coef) * kappa * 2 *
+                           (rho[a] + rho[b] + std::abs(rho0 * g * rab[D - 1] / (c0 * c0)));
       }
       // Eqs. 8-10
       const double vr = vab.dot(rab);
@@ -385,12 +415,14 @@ void compare_with_reference(Sol& s, const Terms& t, double g, double tol) {
   };
   std::size_t interacting = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    worst_drho = std::max(worst_drho, ratio(std::abs(double(s.density_rate(i)) - r.drho[i]), r.drho_scale[i]));
+    worst_drho = std::max(worst_drho,
+                          ratio(std::abs(double(s.density_rate(i)) - r.drho[i]), r.drho_scale[i]));
     if (i < s.boundary_count()) {
       if (r.drho_scale[i] > 0) ++interacting;
       continue;
     }
-    worst_a = std::max(worst_a, ratio((s.acceleration(i).template cast<double>() - r.a[i]).norm(), r.a_scale[i]));
+    worst_a = std::max(
+        worst_a, ratio((s.acceleration(i).template cast<double>() - r.a[i]).norm(), r.a_scale[i]));
     if constexpr (Sol::uses_xsph) {
       Vec<double, D> drift;
       for (int d = 0; d < D; ++d) drift[d] = double(s.drift(d)[i]);
@@ -444,8 +476,10 @@ void loops_vs_reference() {
   }
   SUBCASE("artificial viscosity + XSPH drift") {
     WallScene<S, D> sc(17);
-    using Sol = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::Xsph<S>>;
-    Sol s(components<Sol>(sc.n, artificial(sc.n), sph::NoDensityTreatment{}, sph::Xsph<S>(S(0.5))), sc.par, sc.init);
+    using Sol = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment,
+                         sph::Symplectic<S, D>, sph::Xsph<S>>;
+    Sol s(components<Sol>(sc.n, artificial(sc.n), sph::NoDensityTreatment{}, sph::Xsph<S>(S(0.5))),
+          sc.par, sc.init);
     randomise_boundary_density(s, 18);
     Terms t;
     t.alpha = 0.1;
@@ -513,12 +547,14 @@ auto filter_solver(double dx, int count, F filter, Field field) {
 template <int D>
 void shepard_constant(double dx, int count) {
   const double c = 1003.7;  // a constant field other than rho0 (the mass is rho0 dx^D)
-  auto s = filter_solver<D>(dx, count, sph::ShepardFilter(), [&](const Vec<double, D>&) { return c; });
+  auto s =
+      filter_solver<D>(dx, count, sph::ShepardFilter(), [&](const Vec<double, D>&) { return c; });
   s.reinitialise_density();
   CHECK(s.counters().filter_applications == 1);
   // rho_a = sum m W / sum (m / c) W = c exactly; round-off ~ (number of neighbours) eps
   double worst = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) worst = std::max(worst, std::abs(s.density(i) / c - 1));
+  for (std::size_t i = 0; i < s.size(); ++i)
+    worst = std::max(worst, std::abs(s.density(i) / c - 1));
   INFO("worst relative deviation " << worst);
   CHECK(worst < 1e-13);
 }
@@ -554,8 +590,8 @@ void mls_linear(double dx, int count) {
     }
   }
   INFO("dx = " << dx << ": " << s.size() << " particles, " << interior << " interior, "
-               << s.counters().mls_fallbacks << " fallbacks, " << mismatched
-               << " not reproduced (" << interior_mismatched << " interior)");
+               << s.counters().mls_fallbacks << " fallbacks, " << mismatched << " not reproduced ("
+               << interior_mismatched << " interior)");
   REQUIRE(interior > 0);
   CHECK(s.counters().mls_fallbacks < long(s.size()) - interior + 1);  // at most the edge particles
   // every particle that did not fall back reproduces the field
@@ -615,7 +651,8 @@ TEST_CASE("solver filters: MLS on a step where particles wrap a periodic boundar
   REQUIRE(wrapped);  // the scene did exercise the wrap
   CHECK(s.counters().filter_applications == 45);
   double worst = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) worst = std::max(worst, std::abs(s.density(i) / rho0 - 1));
+  for (std::size_t i = 0; i < s.size(); ++i)
+    worst = std::max(worst, std::abs(s.density(i) / rho0 - 1));
   CHECK(worst < 1e-12);
   INFO("a wrapped particle is still binned in its old cell at the far side when the filter runs");
   CHECK(s.counters().mls_fallbacks == 0);
@@ -655,9 +692,12 @@ void memory_differences() {
   const SmallTank<S, D> sc;
   const auto art = artificial(sc.n);
   const double sz = sizeof(S);
-  using Sym = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::Symplectic<S, D>>;
-  using PC = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::PredictorCorrector<S, D>>;
-  using Ver = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::Verlet<S, D>>;
+  using Sym =
+      SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::Symplectic<S, D>>;
+  using PC = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment,
+                      sph::PredictorCorrector<S, D>>;
+  using Ver =
+      SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::Verlet<S, D>>;
   // Before the first step no integrator holds history.
   CHECK(bytes_after<PC>(0, sc, art) == bytes_after<Sym>(0, sc, art));
   CHECK(bytes_after<Ver>(0, sc, art) == bytes_after<Sym>(0, sc, art));
@@ -676,8 +716,10 @@ void memory_differences() {
   CHECK(bytes_after<Sps>(0, sc, laminar_sps(sc.n)) - art0 ==
         doctest::Approx(D * (D + 1) / 2 * sz).epsilon(1e-12));
   // XSPH adds the D components of the drift velocity over all particles.
-  using X = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::Xsph<S>>;
-  CHECK(bytes_after<X>(0, sc, art, sph::Xsph<S>(S(0.5))) - art0 == doctest::Approx(D * sz).epsilon(1e-12));
+  using X = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment,
+                     sph::Symplectic<S, D>, sph::Xsph<S>>;
+  CHECK(bytes_after<X>(0, sc, art, sph::Xsph<S>(S(0.5))) - art0 ==
+        doctest::Approx(D * sz).epsilon(1e-12));
 }
 
 /// Same size as LaminarSpsViscosity, but without the SPS closure: isolates the tau storage in
@@ -696,8 +738,10 @@ struct LaminarSameSize {
 
 template <class S, int D, class Transport>
 void sizeof_without_sps() {
-  using WithSps = SolverOf<S, D, sph::LaminarSpsViscosity<S>, sph::NoDensityTreatment, sph::Symplectic<S, D>, Transport>;
-  using Without = SolverOf<S, D, LaminarSameSize<S>, sph::NoDensityTreatment, sph::Symplectic<S, D>, Transport>;
+  using WithSps = SolverOf<S, D, sph::LaminarSpsViscosity<S>, sph::NoDensityTreatment,
+                           sph::Symplectic<S, D>, Transport>;
+  using Without =
+      SolverOf<S, D, LaminarSameSize<S>, sph::NoDensityTreatment, sph::Symplectic<S, D>, Transport>;
   static_assert(sizeof(LaminarSameSize<S>) == sizeof(sph::LaminarSpsViscosity<S>),
                 "the stand-in viscosity must have the size of LaminarSpsViscosity");
   static_assert(!Without::uses_sps && WithSps::uses_sps, "only one composition uses SPS");
@@ -824,9 +868,9 @@ TEST_CASE("monitor: a water column with far too small c0 and courant = 1 is caug
 
 TEST_CASE("monitor: a fluid particle shot out of the domain -> left_domain") {
   SingleThread one;
-  // domain [0, 1]^2; dt = 0.2 h / c0 = 1.3e-4 s, so 1e4 m/s carries the particle 1.3 m in one
-  // step, from x = 0.99 well past hi = 1.
-  std::vector<Vec<S2, 2>> fluid{{0.2, 0.2}, {0.99, 0.5}, {0.5, 0.8}};
+  // domain [0, 1]^2; at 1e4 m/s the neighbour-search limit sets dt = 0.45 skin / |v| =
+  // 7.0e-8 s (skin = 0.12 h), which carries the particle 7.0e-4 m, from x = 0.9999 past hi = 1.
+  std::vector<Vec<S2, 2>> fluid{{0.2, 0.2}, {0.9999, 0.5}, {0.5, 0.8}};
   std::vector<Vec<S2, 2>> vel{{0, 0}, {1e4, 0}, {0, 0}};
   auto s = monitor_solver(fluid, vel);
   const auto fail = s.step();
@@ -870,26 +914,42 @@ TEST_CASE("monitor: a time step below min_time_step -> time_step_collapse") {
   check_stays_failed(s, *fail);
 }
 
-TEST_CASE("monitor: the fastest particle moving beyond the skin is the one reported") {
+TEST_CASE("monitor: a fast particle is kept within the skin by the time step") {
   SingleThread one;
-  // A 6 x 6 block at rest at rho0 (no force, no motion) near the origin and one isolated fluid
-  // particle at (0.8, 0.8) moving at c0. Nothing interacts with it, so mu_max = 0 and
-  // dt = C h / c0, so 2 dt |v| = 2 C h against the default skin h max(0.1, 0.6 C). It is the
-  // only moving particle, and it sorts after the block, so it is not the first fluid particle.
+  // A 6 x 6 block at rest and one isolated fluid particle moving at c0: nothing interacts with
+  // it, so without the neighbour-search limit dt = C h / c0 and it would move 2 C h = 0.4 h in
+  // a step, beyond skin / 2 = 0.06 h. The limit dt <= 0.45 skin / |v|max binds instead.
   const Numbers<S2> n;
   std::vector<Vec<S2, 2>> fluid = sph::fill_box(sph::Box<S2, 2>{{0.1, 0.1}, {0.16, 0.16}}, n.dx);
   std::vector<Vec<S2, 2>> vel(fluid.size(), Vec<S2, 2>::Zero());
-  const auto fast = std::uint32_t(fluid.size());
-  fluid.push_back({0.8, 0.8});
+  fluid.push_back({0.5, 0.5});
   vel.push_back({n.c0, 0});
   auto s = monitor_solver(fluid, vel);
+  for (int k = 0; k < 20; ++k) REQUIRE_FALSE(s.step());
+  const double skin = 0.12 * double(n.h);
+  CHECK(double(s.last_time_step()) == doctest::Approx(0.45 * skin / double(n.c0)).epsilon(1e-9));
+}
+
+TEST_CASE("monitor: a particle displaced beyond skin / 2 within a step is reported") {
+  SingleThread one;
+  // An isolated particle at rest under a huge gravity g, Courant number 1: dt = sqrt(h / g)
+  // (below h / c0), and the symplectic step moves it g dt^2 / 2 = h / 2, beyond skin / 2 =
+  // 0.3 h (skin = 0.6 h at C = 1). Its speed at the start of the step is 0, so the time step's
+  // neighbour-search limit cannot see it coming; the exact displacement check must.
+  const Numbers<S2> n;
+  sph::InitialParticles<S2, 2> init;
+  init.fluid = {{0.5, 0.9}};
+  const std::uint32_t lonely = 0;
+  auto par = parameters<S2, 2>(n, 0.0, 1.0, 1e6);
+  par.courant = 1;
+  Sol2 s(components<Sol2>(n, artificial(n)), par, init);
   const auto fail = s.step();
   REQUIRE(fail);
-  check_reported(s, *fail);
   CHECK(fail->check == sph::FailureCheck::moved_beyond_skin);
-  const double courant = double(s.parameters().courant);
-  CHECK(fail->value == doctest::Approx(2 * courant / std::max(0.1, 0.6 * courant)).epsilon(1e-6));
-  CHECK(fail->particle == fast);
+  CHECK(fail->particle == lonely);
+  const double dt = double(s.last_time_step());
+  CHECK(dt == doctest::Approx(std::sqrt(double(n.h) / 1e6)).epsilon(1e-9));
+  CHECK(fail->value == doctest::Approx(1e6 * dt * dt / 2 / (0.6 * double(n.h) / 2)).epsilon(1e-6));
   check_stays_failed(s, *fail);
 }
 
@@ -919,8 +979,9 @@ TEST_CASE("monitor: a quiet scene raises nothing") {
 
 namespace {
 
-void check_rejected(const sph::SolverParameters<S2, 2>& par, const sph::InitialParticles<S2, 2>& init,
-                    const std::string& name, double kernel_h = -1) {
+void check_rejected(const sph::SolverParameters<S2, 2>& par,
+                    const sph::InitialParticles<S2, 2>& init, const std::string& name,
+                    double kernel_h = -1) {
   Numbers<S2> n;
   if (kernel_h > 0) n.h = kernel_h;
   auto comps = components<Sol2>(n, artificial(Numbers<S2>()));

@@ -9,4 +9,8 @@ if(SPH_BUILD_TESTS)
   find_program(SPH_SYSTEM_PYTHON python3)
   add_test(NAME dambreak_smoke
     COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/dambreak_smoke.py $<TARGET_FILE:sph-dambreak>)
+  add_test(NAME dambreak_bad_input
+    COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/dambreak_bad_input.py $<TARGET_FILE:sph-dambreak>)
+  add_test(NAME dambreak_reliability
+    COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/dambreak_reliability.py $<TARGET_FILE:sph-dambreak>)
 endif()

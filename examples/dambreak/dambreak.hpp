@@ -1,16 +1,16 @@
 #pragma once
 // The MARIN dam break with a box obstacle (Kleefsman et al. 2005; SPHERIC Test 2): scene,
 // probes, outputs and metrics, shared by every composition the executable can run.
-#include <sph/sph.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <optional>
+#include <sph/sph.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -35,7 +35,7 @@ struct Options {
   double courant = 0.2;
   double alpha = 0.1;
   double density_band = 0.3;  // monitor: fluid density must stay in rho0 (1 -+ band)
-  double min_distance = 0;  // monitor: pairs closer than this fraction of dx fail (0: off)
+  double min_distance = 0;    // monitor: pairs closer than this fraction of dx fail (0: off)
   double sample_every = 0.002;
   double vtk_every = 0;
   int threads = 0;
@@ -43,7 +43,92 @@ struct Options {
   bool half = false;  // model y in [0, 0.5] with a symmetry plane at y = 0.5
   std::string out = "out/dambreak";
   std::string measured = SPH_DAMBREAK_DATA "/measured_H2_H4_P1.csv";
+  double checkpoint_every = 0;  // seconds of physical time between checkpoints (0: none)
+  std::string resume;           // checkpoint to continue from ("": start at t = 0)
 };
+
+/// Set by the SIGINT/SIGTERM handler (main.cpp); the run loop polls it after every step. A
+/// signal handler can only reach a global, so this is the program's one piece of global state.
+inline volatile std::sig_atomic_t stop_requested = 0;
+
+/// The options that define the scene and the composition, as "key=value" lines: stored in a
+/// checkpoint, which a resumed run must match exactly (see options_from_checkpoint).
+inline std::string scene_signature(const Options& o) {
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  return "integrator=" + o.integrator + "\nfilter=" + o.filter + "\nviscosity=" + o.viscosity +
+         "\nkernel=" + o.kernel + "\ncase=" + std::to_string(o.case_number) + "\ndx=" + num(o.dx) +
+         "\nh_over_dx=" + num(o.h_over_dx) + "\ncourant=" + num(o.courant) +
+         "\nalpha=" + num(o.alpha) + "\ndensity_band=" + num(o.density_band) +
+         "\nmin_distance=" + num(o.min_distance) + "\nsample_every=" + num(o.sample_every) +
+         "\nhalf=" + (o.half ? "1" : "0") + "\n";
+}
+
+/// Run settings a resumed run starts from (and its command line may change): t-end, the
+/// step limit and the output rates.
+inline std::string run_settings(const Options& o) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "t_end=%.17g\nmax_steps=%ld\nvtk_every=%.17g\ncheckpoint_every=%.17g\n", o.t_end,
+                o.max_steps, o.vtk_every, o.checkpoint_every);
+  return buf;
+}
+
+inline constexpr const char* checkpoint_kind = "sph-dambreak checkpoint";
+inline constexpr const char* checkpoint_name = "checkpoint.sphc";
+
+/// The scene options a checkpoint was written with, applied to o (for --resume).
+inline void options_from_checkpoint(const std::string& path, Options& o) {
+  const std::string payload = sph::read_checkpoint_file(path);
+  sph::StateReader r(payload);
+  r.expect_text(checkpoint_kind, "kind");
+  std::istringstream lines(r.text("scene") + r.text("run settings"));
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto eq = line.find('=');
+    const std::string key = line.substr(0, eq), value = line.substr(eq + 1);
+    if (key == "integrator")
+      o.integrator = value;
+    else if (key == "filter")
+      o.filter = value;
+    else if (key == "viscosity")
+      o.viscosity = value;
+    else if (key == "kernel")
+      o.kernel = value;
+    else if (key == "case")
+      o.case_number = std::stoi(value);
+    else if (key == "dx")
+      o.dx = std::stod(value);
+    else if (key == "h_over_dx")
+      o.h_over_dx = std::stod(value);
+    else if (key == "courant")
+      o.courant = std::stod(value);
+    else if (key == "alpha")
+      o.alpha = std::stod(value);
+    else if (key == "density_band")
+      o.density_band = std::stod(value);
+    else if (key == "min_distance")
+      o.min_distance = std::stod(value);
+    else if (key == "sample_every")
+      o.sample_every = std::stod(value);
+    else if (key == "half")
+      o.half = value == "1";
+    else if (key == "t_end")
+      o.t_end = std::stod(value);
+    else if (key == "max_steps")
+      o.max_steps = std::stol(value);
+    else if (key == "vtk_every")
+      o.vtk_every = std::stod(value);
+    else if (key == "checkpoint_every")
+      o.checkpoint_every = std::stod(value);
+    else
+      throw sph::checkpoint_error("sph-dambreak: checkpoint " + path + " has unknown scene key '" +
+                                  key + "'");
+  }
+}
 
 /// The result of one run, as run.json reports it.
 struct Metrics {
@@ -68,6 +153,7 @@ struct RunResult {
   long mls_fallbacks = 0;
   double closest_approach = NAN, closest_approach_time = NAN;
   int threads = 1;
+  std::string checkpoint;  // the last checkpoint written ("" if none)
   Metrics metrics;
 };
 
@@ -79,10 +165,10 @@ inline constexpr double box_x0 = 0.6635, box_x1 = 0.8245, box_y0 = 0.2985, box_y
 inline constexpr double gauge_x[4] = {0.496, 0.992, 1.488, 2.638};
 inline constexpr double sensor_y = 0.4745;
 // P1-P4 on the front face x = 0.8245; P5-P8 on the top face z = 0.161.
-inline constexpr double sensor_pos[8][3] = {
-    {0.8245, sensor_y, 0.021}, {0.8245, sensor_y, 0.061}, {0.8245, sensor_y, 0.101},
-    {0.8245, sensor_y, 0.141}, {0.8035, sensor_y, 0.161}, {0.7635, sensor_y, 0.161},
-    {0.7235, sensor_y, 0.161}, {0.6835, sensor_y, 0.161}};
+inline constexpr double sensor_pos[8][3] = {{0.8245, sensor_y, 0.021}, {0.8245, sensor_y, 0.061},
+                                            {0.8245, sensor_y, 0.101}, {0.8245, sensor_y, 0.141},
+                                            {0.8035, sensor_y, 0.161}, {0.7635, sensor_y, 0.161},
+                                            {0.7235, sensor_y, 0.161}, {0.6835, sensor_y, 0.161}};
 inline constexpr double sensor_normal[8][3] = {{1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0},
                                                {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
 inline constexpr double g = 9.81;
@@ -98,7 +184,8 @@ inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos
   const sph::Box<S, D> tank{Vector(0, 0, 0), Vector(S(tank_length), S(tank_width), S(tank_height))};
   const sph::Box<S, D> water{Vector(S(water_x0), 0, 0),
                              Vector(S(tank_length), S(tank_width), S(water_depth))};
-  const sph::Box<S, D> box{Vector(S(box_x0), S(box_y0), 0), Vector(S(box_x1), S(box_y1), S(box_z1))};
+  const sph::Box<S, D> box{Vector(S(box_x0), S(box_y0), 0),
+                           Vector(S(box_x1), S(box_y1), S(box_z1))};
   init.fluid = sph::fill_box(water, dx);
   for (const auto& p : init.fluid) {
     init.fluid_density.push_back(sph::hydrostatic_density(eos, S(g), S(water_depth), p[2]));
@@ -111,9 +198,9 @@ inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos
     // a row and its mirror image are dx apart across the plane.
     const S plane = S(tank_width / 2);
     const S rows = std::floor(plane / dx);
-    init.fluid = sph::fill_box(
-        sph::Box<S, D>{Vector(S(water_x0), plane - rows * dx, 0), Vector(S(tank_length), plane, S(water_depth))},
-        dx);
+    init.fluid = sph::fill_box(sph::Box<S, D>{Vector(S(water_x0), plane - rows * dx, 0),
+                                              Vector(S(tank_length), plane, S(water_depth))},
+                               dx);
     std::erase_if(init.boundary, [&](const Vector& p) { return p[1] > plane + half_reach; });
     init.fluid_density.clear();
     for (const auto& p : init.fluid) {
@@ -123,8 +210,8 @@ inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos
   // Walls beside the still water start at its hydrostatic density, so the reservoir is at rest.
   for (const auto& p : init.boundary) {
     const bool wet = p[0] > S(water_x0) && p[2] < S(water_depth);
-    init.boundary_density.push_back(
-        wet ? sph::hydrostatic_density(eos, S(g), S(water_depth), p[2]) : S(rho0));
+    init.boundary_density.push_back(wet ? sph::hydrostatic_density(eos, S(g), S(water_depth), p[2])
+                                        : S(rho0));
   }
   return init;
 }
@@ -238,8 +325,8 @@ inline double first_time_above(const std::vector<double>& t, const std::vector<d
   return NAN;
 }
 
-/// Metrics over [0, t_end] (t_end: the time the run reached); the simulated series is interpolated at the measured instants,
-/// with no time shift (t = 0 is the door release in both).
+/// Metrics over [0, t_end] (t_end: the time the run reached); the simulated series is interpolated
+/// at the measured instants, with no time shift (t = 0 is the door release in both).
 inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const Series& meas,
                                double t_end) {
   Metrics m;
@@ -299,10 +386,13 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   std::ofstream out(path);
   const auto& m = r.metrics;
   out << "{\n"
-      << "  \"composition\": {\"case\": " << o.case_number << ", \"integrator\": "
-      << json_string(o.integrator) << ", \"filter\": " << json_string(o.filter)
-      << ", \"viscosity\": " << json_string(o.viscosity) << ", \"kernel\": "
-      << json_string(o.kernel) << ", \"xsph\": 0.5, \"boundary\": \"dynamic\", \"scalar\": \"float\", \"half\": " << (o.half ? "true" : "false") << "},\n"
+      << "  \"composition\": {\"case\": " << o.case_number
+      << ", \"integrator\": " << json_string(o.integrator)
+      << ", \"filter\": " << json_string(o.filter)
+      << ", \"viscosity\": " << json_string(o.viscosity)
+      << ", \"kernel\": " << json_string(o.kernel)
+      << ", \"xsph\": 0.5, \"boundary\": \"dynamic\", \"scalar\": \"float\", \"half\": "
+      << (o.half ? "true" : "false") << "},\n"
       << "  \"dx\": " << json_number(r.dx) << ",\n  \"h\": " << json_number(r.h)
       << ",\n  \"c0\": " << json_number(r.c0) << ",\n  \"courant\": " << json_number(o.courant)
       << ",\n  \"particles\": {\"fluid\": " << r.fluid << ", \"boundary\": " << r.boundary
@@ -313,21 +403,25 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
       << ",\n  \"bytes_per_particle\": " << json_number(r.bytes_per_particle)
       << ",\n  \"mls_fallbacks\": " << r.mls_fallbacks
       << ",\n  \"closest_approach_over_dx\": " << json_number(r.closest_approach)
-      << ",\n  \"closest_approach_time\": " << json_number(r.closest_approach_time) << ",\n  \"threads\": " << r.threads
-      << ",\n  \"status\": " << json_string(r.status) << ",\n  \"diagnosis\": "
-      << (r.diagnosis.empty() ? "null" : json_string(r.diagnosis))
+      << ",\n  \"closest_approach_time\": " << json_number(r.closest_approach_time)
+      << ",\n  \"threads\": " << r.threads
+      << ",\n  \"resumed_from\": " << (o.resume.empty() ? "null" : json_string(o.resume))
+      << ",\n  \"checkpoint\": " << (r.checkpoint.empty() ? "null" : json_string(r.checkpoint))
+      << ",\n  \"status\": " << json_string(r.status)
+      << ",\n  \"diagnosis\": " << (r.diagnosis.empty() ? "null" : json_string(r.diagnosis))
       << ",\n  \"failure_time\": " << json_number(r.failure_time) << ",\n  \"metrics\": {"
       << "\"alignment\": \"no time shift; t = 0 is the door release; simulated series "
          "interpolated linearly at the measured instants\", "
-      << "\"nrmse_h2\": " << json_number(m.nrmse_h2) << ", \"nrmse_h4\": "
-      << json_number(m.nrmse_h4) << ", \"h2_first_above_2cm\": " << json_number(m.h2_arrival)
+      << "\"nrmse_h2\": " << json_number(m.nrmse_h2)
+      << ", \"nrmse_h4\": " << json_number(m.nrmse_h4)
+      << ", \"h2_first_above_2cm\": " << json_number(m.h2_arrival)
       << ", \"measured_h2_first_above_2cm\": " << json_number(m.measured_h2_arrival)
-      << ", \"p1_peak\": " << json_number(m.p1_peak) << ", \"p1_peak_time\": "
-      << json_number(m.p1_peak_time) << ", \"p1_first_above_1kPa\": "
-      << json_number(m.p1_arrival) << ", \"measured_p1_peak\": "
-      << json_number(m.measured_p1_peak) << ", \"measured_p1_peak_time\": "
-      << json_number(m.measured_p1_peak_time) << ", \"measured_p1_first_above_1kPa\": "
-      << json_number(m.measured_p1_arrival) << "}\n}\n";
+      << ", \"p1_peak\": " << json_number(m.p1_peak)
+      << ", \"p1_peak_time\": " << json_number(m.p1_peak_time)
+      << ", \"p1_first_above_1kPa\": " << json_number(m.p1_arrival)
+      << ", \"measured_p1_peak\": " << json_number(m.measured_p1_peak)
+      << ", \"measured_p1_peak_time\": " << json_number(m.measured_p1_peak_time)
+      << ", \"measured_p1_first_above_1kPa\": " << json_number(m.measured_p1_arrival) << "}\n}\n";
 }
 
 inline std::string format_duration(double seconds) {
@@ -376,16 +470,66 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.boundary = solver.boundary_count();
   r.threads = o.threads;
 
-  std::ofstream gauges(fs::path(o.out) / "gauges.csv");
-  std::ofstream pressure(fs::path(o.out) / "pressure.csv");
-  gauges << "t,H1,H2,H3,H4\n";
-  pressure << "t,P1,P2,P3,P4,P5,P6,P7,P8\n";
+  const fs::path gauges_path = fs::path(o.out) / "gauges.csv";
+  const fs::path pressure_path = fs::path(o.out) / "pressure.csv";
+  const fs::path checkpoint_path = fs::path(o.out) / checkpoint_name;
   Series sim_h, sim_p;
   sim_h.columns.resize(4);
   sim_p.columns.resize(8);
-  sph::PvdWriter pvd(fs::path(o.out) / "particles.pvd");
-  double next_sample = 0, next_vtk = 0;
+  std::vector<std::pair<double, std::string>> pvd_entries;
+  double next_sample = 0, next_vtk = 0, next_checkpoint = o.checkpoint_every;
+  double earlier_wall = 0;  // wall time of the runs before the checkpoint resumed
+  long earlier_steps = 0;
   int vtk_index = 0;
+  std::ofstream gauges, pressure;
+  if (o.resume.empty()) {
+    gauges.open(gauges_path);
+    pressure.open(pressure_path);
+    gauges << "t,H1,H2,H3,H4\n";
+    pressure << "t,P1,P2,P3,P4,P5,P6,P7,P8\n";
+  } else {
+    // Everything is read and checked before any output is touched.
+    const std::string payload = sph::read_checkpoint_file(o.resume);
+    sph::StateReader in(payload);
+    in.expect_text(checkpoint_kind, "kind");
+    in.expect_text(scene_signature(o), "scene");
+    in.text("run settings");
+    next_sample = in.value<double>("next sample time");
+    next_vtk = in.value<double>("next snapshot time");
+    next_checkpoint = in.value<double>("next checkpoint time");
+    if (o.checkpoint_every > 0 && next_checkpoint <= 0) next_checkpoint = o.checkpoint_every;
+    vtk_index = in.value<int>("snapshot index");
+    earlier_wall = in.value<double>("wall time");
+    const auto entries = in.value<std::uint64_t>("snapshot count");
+    for (std::uint64_t k = 0; k < entries; ++k) {
+      const double t = in.value<double>("snapshot time");
+      pvd_entries.emplace_back(t, in.text("snapshot file"));
+    }
+    const auto gauges_bytes = in.value<std::uint64_t>("gauges.csv size");
+    const auto pressure_bytes = in.value<std::uint64_t>("pressure.csv size");
+    sim_h.t = in.values_up_to<double>(std::size_t(-1), "gauge times");
+    for (auto& c : sim_h.columns) in.values(c, sim_h.t.size(), "gauge series");
+    sim_p.t = in.values_up_to<double>(std::size_t(-1), "pressure times");
+    for (auto& c : sim_p.columns) in.values(c, sim_p.t.size(), "pressure series");
+    solver.load_state(in);
+    earlier_steps = solver.counters().steps;
+    for (const auto& [file, bytes] :
+         {std::pair{gauges_path, gauges_bytes}, std::pair{pressure_path, pressure_bytes}}) {
+      std::error_code ec;
+      const auto size = fs::file_size(file, ec);
+      if (ec || size < bytes) {
+        throw sph::checkpoint_error("sph-dambreak: " + file.string() + " must hold the " +
+                                    std::to_string(bytes) +
+                                    " bytes written before the checkpoint " + o.resume +
+                                    " (resume in the folder the run wrote)");
+      }
+      // Rows written after the checkpoint are dropped: the resumed run writes them again.
+      fs::resize_file(file, bytes);
+    }
+    gauges.open(gauges_path, std::ios::app);
+    pressure.open(pressure_path, std::ios::app);
+  }
+  sph::PvdWriter pvd(fs::path(o.out) / "particles.pvd", pvd_entries);
 
   auto sample = [&](const Solver& s) {
     const double t = s.time();
@@ -405,6 +549,9 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
       sim_p.columns[std::size_t(k)].push_back(pk);
     }
     pressure << '\n';
+    // On disk at once: a killed run keeps every sample taken, and `tail -f` shows progress.
+    gauges.flush();
+    pressure.flush();
   };
   auto write_vtk = [&](const Solver& s) {
     std::vector<float> pos, vel, rho, p, kind;
@@ -421,13 +568,14 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     }
     char name[64];
     std::snprintf(name, sizeof name, "particles_%05d.vtu", vtk_index++);
-    sph::write_vtu(fs::path(o.out) / name, pos,
-                   {{"velocity", 3, vel}, {"density", 1, rho}, {"pressure", 1, p},
-                    {"kind", 1, kind}});
+    sph::write_vtu(
+        fs::path(o.out) / name, pos,
+        {{"velocity", 3, vel}, {"density", 1, rho}, {"pressure", 1, p}, {"kind", 1, kind}});
     pvd.add(s.time(), name);
   };
 
   const auto t0 = std::chrono::steady_clock::now();
+  const double t_start = solver.time();
   auto last_print = t0;
   auto observe = [&](const Solver& s) {
     if (s.time() >= next_sample) {
@@ -442,22 +590,74 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     if (o.progress && now - last_print > std::chrono::milliseconds(500)) {
       last_print = now;
       const double wall = std::chrono::duration<double>(now - t0).count();
-      const double rate = double(s.counters().steps) * double(s.size()) / wall;
-      const double eta = wall * (o.t_end - s.time()) / std::max(s.time(), 1e-9);
+      const double rate = double(s.counters().steps - earlier_steps) * double(s.size()) / wall;
+      const double eta = wall * (o.t_end - s.time()) / std::max(s.time() - t_start, 1e-9);
       std::fprintf(stderr, "\r  t = %.3f / %.3f s   steps %ld   %.3g particle-steps/s   left %s ",
                    s.time(), o.t_end, s.counters().steps, rate, format_duration(eta).c_str());
       std::fflush(stderr);
     }
   };
-  observe(solver);
-  const auto fail = solver.run_until(o.t_end, o.max_steps, observe);
-  sample(solver);
-  if (o.vtk_every > 0) write_vtk(solver);
+  auto save_checkpoint = [&](const Solver& s) {
+    gauges.flush();
+    pressure.flush();
+    sph::StateWriter w;
+    w.text(checkpoint_kind);
+    w.text(scene_signature(o));
+    w.text(run_settings(o));
+    w.value(next_sample);
+    w.value(next_vtk);
+    w.value(next_checkpoint);
+    w.value(vtk_index);
+    w.value(earlier_wall +
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    w.value(std::uint64_t(pvd.entries().size()));
+    for (const auto& [t, file] : pvd.entries()) {
+      w.value(t);
+      w.text(file);
+    }
+    w.value(std::uint64_t(gauges.tellp()));
+    w.value(std::uint64_t(pressure.tellp()));
+    w.values(sim_h.t);
+    for (const auto& c : sim_h.columns) w.values(c);
+    w.values(sim_p.t);
+    for (const auto& c : sim_p.columns) w.values(c);
+    s.save_state(w);
+    sph::write_checkpoint_file(checkpoint_path, w.bytes());
+    r.checkpoint = checkpoint_path.string();
+  };
+
+  if (o.resume.empty()) observe(solver);
+  std::optional<sph::Diagnosis> fail;
+  bool interrupted = false;
+  while (solver.time() < o.t_end && solver.counters().steps < o.max_steps) {
+    fail = solver.step();
+    observe(solver);
+    if (fail) break;
+    if (o.checkpoint_every > 0 && solver.time() >= next_checkpoint) {
+      next_checkpoint += o.checkpoint_every;
+      save_checkpoint(solver);
+    }
+    if (stop_requested) {
+      interrupted = true;
+      break;
+    }
+  }
+  if (interrupted) {
+    // The state after the last complete step, from which --resume continues bit for bit.
+    save_checkpoint(solver);
+  } else {
+    if (!fail && o.checkpoint_every > 0) save_checkpoint(solver);
+    sample(solver);
+    if (o.vtk_every > 0) write_vtk(solver);
+  }
   if (o.progress) std::fprintf(stderr, "\n");
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_seconds =
+      earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.steps = solver.counters().steps;
   r.simulated_time = solver.time();
-  r.particle_steps_per_second = double(r.steps) * double(solver.size()) / r.wall_seconds;
+  r.particle_steps_per_second =
+      double(r.steps - earlier_steps) * double(solver.size()) /
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.bytes_per_particle = solver.bytes_per_particle();
   r.mls_fallbacks = solver.counters().mls_fallbacks;
   r.closest_approach = solver.counters().closest_approach;
@@ -466,6 +666,10 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     r.status = "unstable";
     r.diagnosis = fail->message();
     r.failure_time = fail->time;
+  } else if (interrupted) {
+    r.status = "interrupted";
+    r.diagnosis = "stopped by a signal at t = " + std::to_string(solver.time()) +
+                  " s; continue with --resume " + checkpoint_path.string();
   }
   gauges.flush();
   pressure.flush();
@@ -511,9 +715,12 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
               return F{};
             }
           }();
-          return typename Solver::ComponentsType{K(h),       eos,
-                                                 visc,       filter,
-                                                 integrator, sph::DynamicBoundary<S>(S(rho0)),
+          return typename Solver::ComponentsType{K(h),
+                                                 eos,
+                                                 visc,
+                                                 filter,
+                                                 integrator,
+                                                 sph::DynamicBoundary<S>(S(rho0)),
                                                  sph::Xsph<S>(S(0.5))};
         });
       };

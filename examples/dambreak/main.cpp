@@ -1,8 +1,12 @@
 // sph-dambreak: the MARIN 3D dam break with a box obstacle (Kleefsman et al. 2005), in any
 // of the seed paper's 12 compositions or another one by name, and the study over all of them.
+#include <csignal>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #ifdef _OPENMP
@@ -17,7 +21,7 @@ using dambreak::Options;
 using dambreak::RunResult;
 
 constexpr const char* usage = R"(usage: sph-dambreak [options]
-       sph-dambreak study [options] [--dx-list A,B,...] [--with-delta]
+       sph-dambreak study [options] [--dx-list A,B,...] [--cases N,M,...] [--with-delta]
        sph-dambreak stability [options]
 
 MARIN dam break with a box obstacle (Kleefsman et al. 2005), weakly compressible SPH.
@@ -40,12 +44,19 @@ Options (default in brackets):
   --density-band B    monitor: fail when a fluid density leaves rho0 (1 -+ B),
                       in (0, 1]                                  [0.3]
   --min-distance F    monitor: fail when two particles are closer than F dx,
-                      in [0, 1]; 0 = off (see docs/dambreak.md) [0]
+                      in [0, 0.99]; 0 = off (see docs/dambreak.md) [0]
   --out DIR           output folder                              [out/dambreak]
   --threads N         OpenMP threads, >= 1                       [all cores]
   --vtk-every S       seconds between particle snapshots; 0 = none [0]
   --sample-every S    seconds between gauge samples, in (0, 0.01] [0.002]
   --measured FILE     measured H2, H4, P1 (CSV)                  [bundled]
+  --checkpoint-every S  seconds of physical time between checkpoints (OUT/checkpoint.sphc,
+                      replaced atomically; also one at the end); 0 = none [0]
+  --resume FILE       continue the run a checkpoint holds, bit for bit; its scene and
+                      composition options are kept and may not be given again; --t-end,
+                      --max-steps, --vtk-every, --checkpoint-every default to the
+                      checkpointed run's; outputs continue in --out (default: the
+                      checkpoint's folder)
   --half              model y in [0, 0.5] with a symmetry plane (mirrored ghost
                       particles) at y = 0.5: about half the particles and time
   --no-progress       no progress line
@@ -53,12 +64,16 @@ Options (default in brackets):
   --help              this text
 Study options:
   --dx-list A,B,...   spacings to run every case at              [0.04]
+  --cases N,M,...     the seed paper's cases to run, each in 1..12 [1,...,12]
   --with-delta        also run the delta-SPH variant of each (integrator, viscosity)
 stability: for each of the 12 cases, the largest Courant number in [0.05, 1] for which a
   run of --t-end seconds (default 1) completes without the monitor firing, by bisection
   (6 halvings); writes stability.csv and stability.md in --out.
 Outputs: gauges.csv, pressure.csv, run.json (and particles_*.vtu, particles.pvd).
-Exit status: 0 completed, 2 bad option, 3 the run was unstable (see run.json).
+SIGINT or SIGTERM (Ctrl-C) finishes the current step, writes OUT/checkpoint.sphc, flushes
+every output and exits with status 4; a second signal kills at once.
+Exit status: 0 completed, 2 bad option or unreadable checkpoint, 3 the run was unstable (see
+run.json), 4 interrupted by a signal (resume with --resume OUT/checkpoint.sphc).
 )";
 
 [[noreturn]] void bad(const std::string& option, const std::string& value,
@@ -72,7 +87,8 @@ double number(const std::string& option, const std::string& value, double lo, do
               bool open_lo, const std::string& allowed) {
   char* end = nullptr;
   const double v = std::strtod(value.c_str(), &end);
-  if (value.empty() || *end != '\0' || !std::isfinite(v) || v > hi || v < lo || (open_lo && v == lo)) {
+  if (value.empty() || *end != '\0' || !std::isfinite(v) || v > hi || v < lo ||
+      (open_lo && v == lo)) {
     bad(option, value, allowed);
   }
   return v;
@@ -99,8 +115,8 @@ RunResult run(const Options& o) {
 
 void print_result(const Options& o, const RunResult& r) {
   const auto& m = r.metrics;
-  std::cout << composition_name(o) << ": " << r.status << " after " << r.simulated_time
-            << " s, " << r.steps << " steps, " << r.fluid << " fluid + " << r.boundary
+  std::cout << composition_name(o) << ": " << r.status << " after " << r.simulated_time << " s, "
+            << r.steps << " steps, " << r.fluid << " fluid + " << r.boundary
             << " boundary particles, wall " << r.wall_seconds << " s, "
             << r.particle_steps_per_second << " particle-steps/s\n";
   if (!r.diagnosis.empty()) std::cout << "  diagnosis: " << r.diagnosis << "\n";
@@ -112,7 +128,8 @@ void print_result(const Options& o, const RunResult& r) {
             << "  outputs in " << o.out << "\n";
 }
 
-int study(Options base, const std::vector<double>& dxs, bool with_delta) {
+int study(Options base, const std::vector<double>& dxs, const std::vector<int>& cases,
+          bool with_delta) {
   namespace fs = std::filesystem;
   const std::string root = base.out;
   fs::create_directories(root);
@@ -126,7 +143,7 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (double dx : dxs) {
     std::vector<Options> runs;
-    for (int n = 1; n <= 12; ++n) {
+    for (int n : cases) {
       Options o = base;
       apply_case(o, n);
       runs.push_back(o);
@@ -146,9 +163,10 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
     for (auto& o : runs) {
       o.dx = dx;
       std::ostringstream dir;
-      dir << root << "/dx" << dx << "/" << (o.case_number ? "case" + std::to_string(o.case_number)
-                                                          : o.integrator + "_" + o.filter + "_" +
-                                                                (o.viscosity == "artificial" ? "art" : "sps"));
+      dir << root << "/dx" << dx << "/"
+          << (o.case_number ? "case" + std::to_string(o.case_number)
+                            : o.integrator + "_" + o.filter + "_" +
+                                  (o.viscosity == "artificial" ? "art" : "sps"));
       o.out = dir.str();
       std::cerr << "[study] dx = " << dx << ": " << composition_name(o) << "\n";
       const RunResult r = run(o);
@@ -157,10 +175,10 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
       auto num = [](double v) { return dambreak::json_number(v); };
       csv << o.case_number << ',' << o.integrator << ',' << o.filter << ',' << o.viscosity << ','
           << dx << ',' << r.fluid + r.boundary << ',' << r.status << ',' << num(r.failure_time)
-          << ',' << r.wall_seconds << ',' << r.particle_steps_per_second << ','
-          << num(m.nrmse_h2) << ',' << num(m.nrmse_h4) << ',' << num(m.h2_arrival) << ','
-          << num(m.p1_peak) << ',' << num(m.p1_peak_time) << ',' << num(m.p1_arrival) << ','
-          << num(r.closest_approach) << ',' << o.out << '\n';
+          << ',' << r.wall_seconds << ',' << r.particle_steps_per_second << ',' << num(m.nrmse_h2)
+          << ',' << num(m.nrmse_h4) << ',' << num(m.h2_arrival) << ',' << num(m.p1_peak) << ','
+          << num(m.p1_peak_time) << ',' << num(m.p1_arrival) << ',' << num(r.closest_approach)
+          << ',' << o.out << '\n';
       csv.flush();
       std::ostringstream status;
       status << r.status;
@@ -168,11 +186,15 @@ int study(Options base, const std::vector<double>& dxs, bool with_delta) {
       md << "| " << (o.case_number ? std::to_string(o.case_number) : "-") << " | "
          << composition_name(o) << " | " << dx << " | " << r.fluid + r.boundary << " | "
          << status.str() << " | " << std::setprecision(4) << r.wall_seconds << " | "
-         << std::setprecision(3) << r.particle_steps_per_second << " | " << num(m.nrmse_h2)
-         << " | " << num(m.nrmse_h4) << " | " << num(m.h2_arrival) << " | " << num(m.p1_peak)
-         << " | " << num(m.p1_peak_time) << " | " << num(m.p1_arrival) << " | "
-         << num(r.closest_approach) << " |\n";
+         << std::setprecision(3) << r.particle_steps_per_second << " | " << num(m.nrmse_h2) << " | "
+         << num(m.nrmse_h4) << " | " << num(m.h2_arrival) << " | " << num(m.p1_peak) << " | "
+         << num(m.p1_peak_time) << " | " << num(m.p1_arrival) << " | " << num(r.closest_approach)
+         << " |\n";
       md.flush();
+      if (r.status == "interrupted") {
+        std::cerr << "[study] interrupted: " << r.diagnosis << "\n";
+        return 4;
+      }
     }
   }
   std::cout << "study written to " << root << "/study.csv and study.md\n";
@@ -189,7 +211,8 @@ int stability(Options base) {
   std::ofstream md(fs::path(root) / "stability.md");
   csv << "case,integrator,filter,viscosity,dx,t_end,max_stable_courant,first_unstable_courant,"
          "diagnosis\n";
-  md << "| case | composition | largest stable Courant | smallest unstable tried | diagnosis there |\n"
+  md << "| case | composition | largest stable Courant | smallest unstable tried | diagnosis there "
+        "|\n"
      << "|---|---|---|---|---|\n";
   for (int n = 1; n <= 12; ++n) {
     Options o = base;
@@ -239,12 +262,24 @@ int stability(Options base) {
   return 0;
 }
 
+extern "C" void request_stop(int signal) {
+  dambreak::stop_requested = 1;
+  std::signal(signal, SIG_DFL);  // a second signal stops at once
+}
+
+/// Options that define the scene or the composition: fixed by a checkpoint on --resume.
+const std::set<std::string> scene_options{
+    "--case", "--integrator",   "--filter",       "--viscosity",   "--kernel",
+    "--dx",   "--particles",    "--h-over-dx",    "--courant",     "--alpha",
+    "--half", "--density-band", "--min-distance", "--sample-every"};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
   bool is_study = false, with_delta = false;
   std::vector<double> dxs{0.04};
+  std::vector<int> cases{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
   std::vector<std::string> args(argv + 1, argv + argc);
   std::size_t k = 0;
   bool is_stability = false;
@@ -272,8 +307,24 @@ int main(int argc, char** argv) {
     }
     bad(opt, v, "must be one of " + list);
   };
+  bool out_given = false;
+  for (std::size_t j = k; j + 1 < args.size(); ++j) {
+    if (args[j] != "--resume") continue;
+    if (is_study || is_stability) bad("--resume", args[j + 1], "resumes single runs only");
+    o.resume = args[j + 1];
+    try {
+      dambreak::options_from_checkpoint(o.resume, o);
+    } catch (const std::exception& e) {
+      std::cerr << e.what() << "\n";
+      return 2;
+    }
+  }
   for (; k < args.size(); ++k) {
     const std::string& a = args[k];
+    if (!o.resume.empty() && scene_options.count(a)) {
+      bad(a, k + 1 < args.size() ? args[k + 1] : "",
+          "is fixed by the checkpoint being resumed (start a new run to change it)");
+    }
     if (a == "--help" || a == "-h") {
       std::cout << usage;
       return 0;
@@ -313,19 +364,27 @@ int main(int argc, char** argv) {
     } else if (a == "--density-band") {
       o.density_band = number(a, value(a), 0, 1, true, "must be a fraction in (0, 1]");
     } else if (a == "--min-distance") {
-      o.min_distance = number(a, value(a), 0, 1, false, "must be a fraction of dx in [0, 1]");
+      o.min_distance = number(a, value(a), 0, 0.99, false, "must be a fraction of dx in [0, 0.99]");
     } else if (a == "--out") {
       o.out = value(a);
+      out_given = true;
     } else if (a == "--threads") {
       o.threads = int(number(a, value(a), 1, 1024, false, "must be an integer in [1, 1024]"));
     } else if (a == "--vtk-every") {
       o.vtk_every = number(a, value(a), 0, 20, false, "must be a number of seconds in [0, 20]");
     } else if (a == "--sample-every") {
-      o.sample_every = number(a, value(a), 0, 0.01, true, "must be a number of seconds in (0, 0.01]");
+      o.sample_every =
+          number(a, value(a), 0, 0.01, true, "must be a number of seconds in (0, 0.01]");
     } else if (a == "--measured") {
       o.measured = value(a);
+      if (!std::ifstream(o.measured))
+        bad(a, o.measured, "cannot read measured data (CSV t,H2,H4,P1)");
     } else if (a == "--half") {
       o.half = true;
+    } else if (a == "--checkpoint-every") {
+      o.checkpoint_every = number(a, value(a), 0, 20, false, "must be in [0, 20] seconds");
+    } else if (a == "--resume") {
+      value(a);
     } else if (a == "--no-progress") {
       o.progress = false;
     } else if (is_study && a == "--dx-list") {
@@ -336,6 +395,16 @@ int main(int argc, char** argv) {
         dxs.push_back(number(a, item, 0.005, 0.2, false, "must be spacings in [0.005, 0.2]"));
       }
       if (dxs.empty()) bad(a, list, "must list at least one spacing");
+    } else if (is_study && a == "--cases") {
+      cases.clear();
+      std::string list = value(a), item;
+      std::istringstream is(list);
+      while (std::getline(is, item, ',')) {
+        const int n = static_cast<int>(number(a, item, 1, 12, false, "must be cases in 1..12"));
+        if (std::to_string(n) != item) bad(a, item, "must be integer cases in 1..12");
+        cases.push_back(n);
+      }
+      if (cases.empty()) bad(a, list, "must list at least one case");
     } else if (is_study && a == "--with-delta") {
       with_delta = true;
     } else {
@@ -348,11 +417,18 @@ int main(int argc, char** argv) {
 #else
   o.threads = 1;
 #endif
+  if (!o.resume.empty() && !out_given) {
+    o.out = std::filesystem::path(o.resume).parent_path().string();
+    if (o.out.empty()) o.out = ".";
+  }
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
   try {
-    if (is_study) return study(o, dxs, with_delta);
+    if (is_study) return study(o, dxs, cases, with_delta);
     if (is_stability) return stability(o);
     const RunResult r = run(o);
     print_result(o, r);
+    if (r.status == "interrupted") return 4;
     return r.status == "completed" ? 0 : 3;
   } catch (const std::exception& e) {
     std::cerr << "sph-dambreak: " << e.what() << "\n";

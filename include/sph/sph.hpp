@@ -1,5 +1,25 @@
 #pragma once
+/// \file
 /// Umbrella header: every component family of the sph library.
+
+/// \namespace sph
+/// The sph library: smoothing kernels, equations of state, neighbour search, viscosity models,
+/// density treatments, boundary treatments, time integrators, the weakly compressible SPH
+/// solver they are composed into at compile time, and checkpoint and VTK output. Internals
+/// live in sph::detail and are not part of the API.
+
+/// \mainpage sph API reference
+///
+/// sph is a header-only C++20 library for weakly compressible Smoothed Particle Hydrodynamics.
+/// A sph::Solver is composed at compile time from components, each modelling a concept:
+/// a sph::Kernel, a sph::EquationOfState, a sph::Viscosity, a sph::DensityTreatment, an
+/// integrator (sph::Integrator), a sph::BoundaryTreatment and a sph::TransportCorrection.
+/// Include everything with `#include <sph/sph.hpp>`.
+///
+/// This reference is generated from the `///` comments of the headers. The user's guide
+/// (getting started, architecture, every component with its equation and defaults,
+/// validation, performance, writing your own component) is the Markdown under `docs/` in the
+/// source tree, starting at `docs/README.md`.
 #include <sph/version.hpp>
 #include <sph/core/error.hpp>
 #include <sph/core/types.hpp>
@@ -34,4 +54,5 @@
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/transport.hpp>
 #include <sph/solver/solver.hpp>
+#include <sph/io/checkpoint.hpp>
 #include <sph/io/vtk.hpp>

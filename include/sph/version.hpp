@@ -1,8 +1,13 @@
 #pragma once
+/// \file
 /// Library version.
 namespace sph {
+/// Major version.
 inline constexpr int version_major = 0;
+/// Minor version.
 inline constexpr int version_minor = 1;
+/// Patch version.
 inline constexpr int version_patch = 0;
+/// The version as "major.minor.patch".
 inline constexpr const char* version_string = "0.1.0";
 }  // namespace sph

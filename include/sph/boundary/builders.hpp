@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Builders of particle lattices for scenes: fluid blocks, tank walls (closed or open top) and
 /// box obstacles, in 2D and 3D. Fluid particles sit at cell centres of a lattice of spacing dx
 /// (about (k + 1/2) dx from a face) and wall layers at -(l + 1/2) dx, so the wall surface lies
@@ -15,8 +16,8 @@ namespace sph {
 /// An axis-aligned box [lo, hi].
 template <std::floating_point S, int D>
 struct Box {
-  Vec<S, D> lo;
-  Vec<S, D> hi;
+  Vec<S, D> lo;  ///< lower corner
+  Vec<S, D> hi;  ///< upper corner
 };
 
 namespace detail {

@@ -1,11 +1,12 @@
 #pragma once
-/// Boundary treatments. A boundary component says how the density (and so the pressure) of
+/// \file
+/// The BoundaryTreatment concept. A boundary component says how the density (and so the pressure) of
 /// boundary particles is obtained; the solver's loops do the sums.
 #include <concepts>
 
 namespace sph {
 
-/// evolves_density: boundary particles integrate the continuity equation from their fluid
+/// A boundary treatment. evolves_density: boundary particles integrate the continuity equation from their fluid
 /// neighbours (dynamic boundary particles); pressure_density(rho) is the density the equation
 /// of state is evaluated at for a boundary particle (to clamp suction, for example).
 template <class B>

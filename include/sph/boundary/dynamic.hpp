@@ -1,9 +1,6 @@
 #pragma once
-/// Dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007), the SPHysics default:
-/// fixed particles in layers that evolve their density by the continuity equation (Eq. 6)
-/// from their fluid neighbours and get their pressure from the equation of state, so that
-/// fluid approaching a wall meets a rising pressure. With clamp_suction the equation of state
-/// is evaluated at max(rho, rho0), so walls push but never pull (as DualSPHysics does).
+/// \file
+/// Dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007).
 #include <algorithm>
 #include <concepts>
 
@@ -12,18 +9,25 @@
 
 namespace sph {
 
+/// Dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007), the SPHysics default:
+/// fixed particles in layers that evolve their density by the continuity equation (Eq. 6)
+/// from their fluid neighbours and get their pressure from the equation of state, so that
+/// fluid approaching a wall meets a rising pressure. With clamp_suction the equation of state
+/// is evaluated at max(rho, rho0), so walls push but never pull (as DualSPHysics does).
 template <std::floating_point S>
 class DynamicBoundary {
  public:
-  using scalar_type = S;
-  static constexpr bool evolves_density = true;
-  static constexpr const char* name = "dynamic";
+  using scalar_type = S;                         ///< Scalar type of densities.
+  static constexpr bool evolves_density = true;  ///< Boundary densities follow Eq. 6.
+  static constexpr const char* name = "dynamic";  ///< Short name of the component.
 
+  /// rho0 > 0 rest density; clamp_suction: evaluate the equation of state at max(rho, rho0).
   explicit DynamicBoundary(S rho0, bool clamp_suction = true)
       : rho0_(rho0), clamp_suction_(clamp_suction) {
     detail::require_positive("rho0", rho0);
   }
 
+  /// The density the equation of state is evaluated at for a boundary particle of density rho.
   S pressure_density(S rho) const { return clamp_suction_ ? std::max(rho, rho0_) : rho; }
 
  private:

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Error reporting: every rejected input names the parameter, its value and the allowed range.
 #include <cmath>
 #include <sstream>

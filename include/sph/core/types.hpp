@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Basic vocabulary types shared by every component family.
 #include <Eigen/Core>
 #include <concepts>

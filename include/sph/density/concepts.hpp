@@ -1,5 +1,8 @@
 #pragma once
-/// Density treatments. Two kinds of component, told apart by traits:
+/// \file
+/// The density-treatment concepts: DensityTreatment, DensityFilter and DensityDiffusion.
+///
+/// Two kinds of component, told apart by traits:
 /// - a filter re-initialises the density of each fluid particle every period() steps from a
 ///   kernel-weighted sum over its neighbours (reinitialises == true): order() 0 is Shepard,
 ///   1 is moving least squares;
@@ -12,6 +15,8 @@
 
 namespace sph {
 
+/// A density treatment: the traits reinitialises (a filter) and diffuses (a diffusion term),
+/// and a name.
 template <class F>
 concept DensityTreatment = requires(const F& f) {
   { F::reinitialises } -> std::convertible_to<bool>;
@@ -29,8 +34,9 @@ concept DensityFilter = DensityTreatment<F> && F::reinitialises && requires(cons
 /// The per-pair quantities a density diffusion term needs.
 template <std::floating_point S>
 struct DiffusionPair {
-  S rho_a, rho_b;  ///< densities
-  S dz;            ///< z_a - z_b (vertical component of r_ab; 0 without gravity)
+  /// density of a
+  S rho_a, rho_b;  ///< density of b
+  S dz;            ///< z_a - z_b: the component of r_ab along the last (vertical) axis
   S r2;            ///< |r_ab|^2
   S fac;           ///< grad_a W_ab = r_ab * fac
 };

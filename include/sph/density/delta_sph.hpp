@@ -1,9 +1,6 @@
 #pragma once
-/// delta-SPH density diffusion (Molteni & Colagrossi 2009) with the hydrostatic correction of
-/// Fourtakas et al. (2019), as DualSPHysics uses it:
-///   D_a += delta h c0 sum_b psi_ab (r_ab . grad_a W_ab) / (r_ab^2 + eta^2) m_b/rho_b,
-///   psi_ab = 2 ((rho_a - rho_b) - (rho_a^H - rho_b^H)),  rho_a^H - rho_b^H = -rho0 g (z_a - z_b)/c0^2,
-/// (the linearised hydrostatic density difference), between fluid particles only; delta = 0.1.
+/// \file
+/// The delta-SPH density diffusion term.
 #include <concepts>
 
 #include <sph/core/error.hpp>
@@ -11,14 +8,23 @@
 
 namespace sph {
 
+/// delta-SPH density diffusion (Molteni & Colagrossi 2009) with the hydrostatic correction of
+/// Fourtakas et al. (2019), as DualSPHysics uses it:
+///
+///   D_a += delta h c0 sum_b psi_ab (r_ab . grad_a W_ab) / (r_ab^2 + eta^2) m_b/rho_b,
+///   psi_ab = 2 ((rho_a - rho_b) - (rho_a^H - rho_b^H)),  rho_a^H - rho_b^H = -rho0 g (z_a - z_b)/c0^2,
+///
+/// (the linearised hydrostatic density difference), between fluid particles only; delta = 0.1
+/// is the usual value.
 template <std::floating_point S>
 class DeltaSph {
  public:
-  using scalar_type = S;
-  static constexpr bool reinitialises = false;
-  static constexpr bool diffuses = true;
-  static constexpr const char* name = "delta-sph";
+  using scalar_type = S;                        ///< Scalar type of every term.
+  static constexpr bool reinitialises = false;  ///< Not a filter.
+  static constexpr bool diffuses = true;        ///< Adds a term to the continuity equation.
+  static constexpr const char* name = "delta-sph";  ///< Short name of the component.
 
+  /// delta in [0, 1]; h smoothing length; c0 reference sound speed; rho0 rest density;
   /// g: magnitude of gravity along -z (0 without gravity).
   DeltaSph(S delta, S h, S c0, S rho0, S g)
       : coef_(delta * h * c0), eta2_(S(0.01) * h * h), hydro_(rho0 * g / (c0 * c0)) {
@@ -29,6 +35,7 @@ class DeltaSph {
     detail::require(std::isfinite(g) && g >= 0, "g", g, "must be finite and >= 0");
   }
 
+  /// The contribution of b to d rho_a/dt, divided by m_b, for the pair p.
   S rate(const DiffusionPair<S>& p) const {
     const S psi = 2 * ((p.rho_a - p.rho_b) + hydro_ * p.dz);
     return coef_ * psi * p.fac * p.r2 / ((p.r2 + eta2_) * p.rho_b);

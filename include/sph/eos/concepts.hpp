@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// The equation-of-state interface: the sph::EquationOfState concept.
 #include <concepts>
 

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// The linear equation of state for weakly compressible liquids.
 #include <concepts>
 
@@ -16,7 +17,7 @@ namespace sph {
 template <std::floating_point S>
 class Linear {
  public:
-  using scalar_type = S;
+  using scalar_type = S;  ///< Scalar type of every argument and result.
 
   /// Throws sph::invalid_argument naming the parameter unless rho0 and c0 are finite and > 0.
   Linear(S rho0, S c0)

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// The Tait equation of state for weakly compressible liquids.
 #include <cmath>
 #include <concepts>
@@ -17,7 +18,7 @@ namespace sph {
 template <std::floating_point S>
 class Tait {
  public:
-  using scalar_type = S;
+  using scalar_type = S;  ///< Scalar type of every argument and result.
 
   /// Throws sph::invalid_argument naming the parameter unless rho0 and c0 are finite and > 0
   /// and gamma is finite and >= 1.

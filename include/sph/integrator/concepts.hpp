@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <sph/io/checkpoint.hpp>
 #include <utility>
 #include <vector>
 
@@ -41,13 +42,21 @@ concept IntegrableSystem = requires(Sys& sys, int d) {
 /// reorder(order) permutes any per-particle history it keeps when the system reorders its
 /// particles (new index k holds old particle order[k]); storage_bytes() is that history's size.
 template <class I, class Sys>
-concept Integrator = IntegrableSystem<Sys> && requires(I& integrator, const I& cintegrator,
-                                                       Sys& sys,
-                                                       std::span<const std::uint32_t> order) {
+concept Integrator = IntegrableSystem<Sys> &&
+    requires(I& integrator, const I& cintegrator, Sys& sys, std::span<const std::uint32_t> order) {
   { integrator.step(sys) } -> std::same_as<typename Sys::scalar_type>;
   integrator.reorder(order);
   { cintegrator.storage_bytes() } -> std::convertible_to<std::size_t>;
   { I::evaluations_per_step } -> std::convertible_to<int>;
+};
+
+/// An integrator whose history between steps can be checkpointed: save_state writes what it
+/// keeps from one step to the next, load_state reads it back. The solver requires it only
+/// when a checkpoint is written or read.
+template <class I>
+concept CheckpointableIntegrator = requires(const I& ci, I& i, StateWriter& w, StateReader& r) {
+  ci.save_state(w);
+  i.load_state(r);
 };
 
 namespace detail {

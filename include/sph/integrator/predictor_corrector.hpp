@@ -6,9 +6,8 @@
 #include <concepts>
 #include <cstdint>
 #include <span>
-#include <vector>
-
 #include <sph/integrator/concepts.hpp>
+#include <vector>
 
 namespace sph {
 
@@ -58,8 +57,11 @@ class PredictorCorrector {
     return dt;
   }
 
-  /// The saved state at n is dead between steps: nothing to reorder.
+  /// The saved state at n is dead between steps: nothing to reorder, nothing to checkpoint
+  /// but the scheme's name.
   void reorder(std::span<const std::uint32_t>) {}
+  void save_state(StateWriter& w) const { w.text(name); }
+  void load_state(StateReader& r) { r.expect_text(name, "integrator"); }
 
   std::size_t storage_bytes() const {
     std::size_t bytes = rho0_.capacity() * sizeof(S);

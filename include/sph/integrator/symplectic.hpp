@@ -10,9 +10,8 @@
 #include <concepts>
 #include <cstdint>
 #include <span>
-#include <vector>
-
 #include <sph/integrator/concepts.hpp>
+#include <vector>
 
 namespace sph {
 
@@ -61,8 +60,11 @@ class Symplectic {
     return dt;
   }
 
-  /// The saved state at n is dead between steps: nothing to reorder.
+  /// The saved state at n is dead between steps: nothing to reorder, nothing to checkpoint
+  /// but the scheme's name.
   void reorder(std::span<const std::uint32_t>) {}
+  void save_state(StateWriter& w) const { w.text(name); }
+  void load_state(StateReader& r) { r.expect_text(name, "integrator"); }
 
   std::size_t storage_bytes() const {
     std::size_t bytes = rho0_.capacity() * sizeof(S);

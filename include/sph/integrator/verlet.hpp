@@ -8,10 +8,10 @@
 #include <concepts>
 #include <cstdint>
 #include <span>
-#include <vector>
-
 #include <sph/core/error.hpp>
 #include <sph/integrator/concepts.hpp>
+#include <string>
+#include <vector>
 
 namespace sph {
 
@@ -66,6 +66,29 @@ class Verlet {
   void reorder(std::span<const std::uint32_t> order) {
     for (auto& c : v_prev_) detail::apply_order(c, order, scratch_);
     detail::apply_order(rho_prev_, order, scratch_);
+  }
+
+  /// The checkpointed history: M, the step count and v^{n-1}, rho^{n-1}.
+  void save_state(StateWriter& w) const {
+    w.text(name);
+    w.value(every_m_);
+    w.value(steps_);
+    w.value(has_history_);
+    for (const auto& c : v_prev_) w.values(c);
+    w.values(rho_prev_);
+  }
+
+  void load_state(StateReader& r) {
+    r.expect_text(name, "integrator");
+    const int m = r.value<int>("verlet every_m");
+    if (m != every_m_) {
+      throw checkpoint_error("sph: checkpoint verlet every_m is " + std::to_string(m) +
+                             ", this run has " + std::to_string(every_m_));
+    }
+    steps_ = r.value<long>("verlet steps");
+    has_history_ = r.value<bool>("verlet history flag");
+    for (auto& c : v_prev_) c = r.values_up_to<S>(std::size_t(-1), "verlet v^{n-1}");
+    rho_prev_ = r.values_up_to<S>(std::size_t(-1), "verlet rho^{n-1}");
   }
 
   std::size_t storage_bytes() const {

@@ -4,11 +4,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sph/core/error.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <sph/core/error.hpp>
 
 namespace sph {
 
@@ -56,7 +55,8 @@ inline void write_vtu(const std::filesystem::path& path, const std::vector<float
   array("Int32", "connectivity", 1, connectivity.data(), n * sizeof(std::int32_t));
   array("Int32", "offsets", 1, offsets.data(), n * sizeof(std::int32_t));
   array("UInt8", "types", 1, types.data(), n * sizeof(std::uint8_t));
-  out << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n_";
+  out << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData "
+         "encoding=\"raw\">\n_";
   for (const auto& [data, bytes] : blocks) {
     out.write(reinterpret_cast<const char*>(&bytes), sizeof(bytes));
     out.write(static_cast<const char*>(data), std::streamsize(bytes));
@@ -70,6 +70,12 @@ inline void write_vtu(const std::filesystem::path& path, const std::vector<float
 class PvdWriter {
  public:
   explicit PvdWriter(std::filesystem::path path) : path_(std::move(path)) {}
+
+  /// Continues a collection whose first entries (time, file) were written before.
+  PvdWriter(std::filesystem::path path, std::vector<std::pair<double, std::string>> entries)
+      : path_(std::move(path)), entries_(std::move(entries)) {}
+
+  const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
 
   void add(double time, const std::string& file) {
     entries_.emplace_back(time, file);

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// The smoothing-kernel interface: the sph::Kernel concept and kernel evaluation from a distance
 /// vector.
 #include <concepts>

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// The Wendland C2 kernel.
 #include <algorithm>
 #include <concepts>
@@ -21,8 +22,8 @@ template <std::floating_point S, int D>
   requires SupportedDimension<D>
 class WendlandC2 {
  public:
-  using scalar_type = S;
-  static constexpr int dimension = D;
+  using scalar_type = S;               ///< Scalar type of every argument and result.
+  static constexpr int dimension = D;  ///< Spatial dimension (1, 2 or 3).
   /// Support radius in units of h.
   static constexpr S kappa = 2;
 

@@ -1,5 +1,6 @@
 #pragma once
-/// O(N^2) neighbour search, kept as the reference the cell list is tested against.
+/// \file
+/// The brute-force O(N^2) neighbour search.
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -13,12 +14,14 @@
 
 namespace sph {
 
+/// O(N^2) neighbour search, kept as the reference the cell list is tested against.
 template <std::floating_point S, int D>
 class BruteForce {
  public:
-  using scalar_type = S;
-  static constexpr int dimension = D;
+  using scalar_type = S;               ///< Scalar type of positions and distances.
+  static constexpr int dimension = D;  ///< Spatial dimension.
 
+  /// Interaction radius radius > 0; no periodic axes.
   explicit BruteForce(S radius) : radius_(radius) { detail::require_positive("radius", radius); }
 
   /// Minimum-image distances on the periodic axes of domain.
@@ -26,9 +29,12 @@ class BruteForce {
     detail::require_positive("radius", radius);
   }
 
+  /// The interaction radius R.
   S radius() const { return radius_; }
+  /// Number of particles of the last build().
   std::size_t size() const { return positions_.size(); }
 
+  /// Copies the positions; throws sph::invalid_argument if one is not finite.
   void build(std::span<const Vec<S, D>> positions) {
     for (std::size_t i = 0; i < positions.size(); ++i) {
       if (!positions[i].allFinite()) {
@@ -39,6 +45,7 @@ class BruteForce {
     positions_.assign(positions.begin(), positions.end());
   }
 
+  /// f(j, r_ij, r_ij^2) for every particle j != i with |r_ij| < radius.
   template <class F>
   void for_each_neighbour(std::size_t i, F&& f) const {
     for (std::size_t j = 0; j < positions_.size(); ++j) {
@@ -49,6 +56,7 @@ class BruteForce {
     }
   }
 
+  /// f(i, j, r_ij, r_ij^2) once for each pair i < j closer than radius.
   template <class F>
   void for_each_pair(F&& f) const {
     for (std::size_t i = 0; i < positions_.size(); ++i) {

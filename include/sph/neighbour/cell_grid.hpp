@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// A uniform grid of cells over a box, with optional periodic axes, and the counting sort that
 /// bins particles into it. Shared by CellList and by the solver's particle loops.
 #include <algorithm>
@@ -18,9 +19,9 @@ namespace sph {
 /// An axis-aligned box [lo, hi] with the axes along which it is periodic.
 template <std::floating_point S, int D>
 struct Domain {
-  Vec<S, D> lo = Vec<S, D>::Zero();
-  Vec<S, D> hi = Vec<S, D>::Zero();
-  std::array<bool, D> periodic{};
+  Vec<S, D> lo = Vec<S, D>::Zero();  ///< lower corner
+  Vec<S, D> hi = Vec<S, D>::Zero();  ///< upper corner
+  std::array<bool, D> periodic{};    ///< periodic[d]: axis d wraps (period hi[d] - lo[d])
 };
 
 /// Uniform cells of edge >= min_cell_size over a Domain; cells are numbered with axis 0
@@ -28,10 +29,16 @@ struct Domain {
 template <std::floating_point S, int D>
 class CellGrid {
  public:
+  /// Integer cell coordinates along each axis.
   using Coords = std::array<int, D>;
 
+  /// An empty grid (no cells).
   CellGrid() = default;
 
+  /// Cells of edge at least min_cell_size over domain (slightly more, so that rounding never
+  /// puts a pair closer than min_cell_size two cells apart). Throws sph::invalid_argument
+  /// unless min_cell_size > 0, the domain is finite with hi >= lo, there are fewer than 1e7
+  /// cells along each axis and at most 2^28 in all, and each periodic axis has at least 3 cells.
   CellGrid(const Domain<S, D>& domain, S min_cell_size) : domain_(domain) {
     detail::require_positive("radius", min_cell_size);
     count_ = 1;
@@ -61,9 +68,13 @@ class CellGrid {
     }
   }
 
+  /// The domain the grid covers.
   const Domain<S, D>& domain() const { return domain_; }
+  /// Total number of cells.
   std::size_t cell_count() const { return count_; }
+  /// Number of cells along axis.
   int cells(int axis) const { return cells_[axis]; }
+  /// Cell edge along axis.
   S cell_size(int axis) const { return size_[axis]; }
 
   /// True when x lies in the closed box of the grid.
@@ -86,12 +97,14 @@ class CellGrid {
     return c;
   }
 
+  /// Linear cell index of cell coordinates c (axis 0 fastest).
   std::size_t linear(const Coords& c) const {
     std::size_t index = 0;
     for (int d = D - 1; d >= 0; --d) index = index * std::size_t(cells_[d]) + std::size_t(c[d]);
     return index;
   }
 
+  /// Cell coordinates of the linear cell index index.
   Coords coords_of_linear(std::size_t index) const {
     Coords c;
     for (int d = 0; d < D; ++d) {

@@ -1,7 +1,6 @@
 #pragma once
-/// Cell-linked list (Hockney & Eastwood 1988; Monaghan & Lattanzio 1985) on a uniform grid of
-/// cell edge >= R: the neighbours of a particle lie in its own and the adjacent cells, so a
-/// build is O(N) (counting sort by cell) and a query visits 3^D cells.
+/// \file
+/// The cell-linked-list neighbour search.
 #include <cstddef>
 #include <span>
 #include <string>
@@ -13,11 +12,14 @@
 
 namespace sph {
 
+/// Cell-linked list (Hockney & Eastwood 1988; Monaghan & Lattanzio 1985) on a uniform grid of
+/// cell edge >= R: the neighbours of a particle lie in its own and the adjacent cells, so a
+/// build is O(N) (counting sort by cell) and a query visits 3^D cells.
 template <std::floating_point S, int D>
 class CellList {
  public:
-  using scalar_type = S;
-  static constexpr int dimension = D;
+  using scalar_type = S;               ///< Scalar type of positions and distances.
+  static constexpr int dimension = D;  ///< Spatial dimension.
 
   /// Non-periodic search over the bounding box of the positions given to build().
   explicit CellList(S radius) : radius_(radius), fit_bounds_(true) {
@@ -28,15 +30,21 @@ class CellList {
   CellList(S radius, const Domain<S, D>& domain)
       : radius_(radius), fit_bounds_(false), grid_(domain, radius) {}
 
+  /// The interaction radius R.
   S radius() const { return radius_; }
+  /// Number of particles of the last build().
   std::size_t size() const { return positions_.size(); }
+  /// The cell grid of the last build().
   const CellGrid<S, D>& grid() const { return grid_; }
 
   /// Sorted position k holds particle order()[k]; cell c holds sorted positions
   /// [cell_begin(c), cell_begin(c + 1)).
   std::span<const std::uint32_t> order() const { return bins_.order; }
+  /// First sorted position of cell (cell_begin(cell_count()) is the particle count).
   std::size_t cell_begin(std::size_t cell) const { return bins_.begin(cell); }
 
+  /// Bins the positions into cells (a stable counting sort); throws sph::invalid_argument if
+  /// there are 2^32 or more, or one is not finite or lies outside the domain.
   void build(std::span<const Vec<S, D>> positions) {
     detail::require(positions.size() < (std::size_t(1) << 32), "particle count", positions.size(),
                     "must be < 2^32");

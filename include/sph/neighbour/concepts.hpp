@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// The NeighbourSearch concept: a structure built from positions that visits, for a particle,
 /// every other particle closer than its radius, or every such pair once.
 #include <concepts>

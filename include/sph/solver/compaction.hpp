@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Neighbour compaction, the first half of the two-phase pair loop: candidates from contiguous
 /// runs of a cell list are tested against the interaction radius, and those inside are packed
 /// (index, r_ij, |r_ij|^2) into a small per-thread buffer that the physics loop then sweeps with

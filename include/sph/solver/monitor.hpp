@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Stability monitor: the checks run after every step, and the diagnosis of the first failure.
 #include <cstdint>
 #include <sstream>
@@ -15,14 +16,15 @@ struct MonitorSettings {
 
 /// Which check fired.
 enum class FailureCheck : std::uint8_t {
-  non_finite,
-  density_out_of_band,
-  particles_too_close,
-  left_domain,
-  time_step_collapse,
-  moved_beyond_skin
+  non_finite,           ///< a density, or a fluid position or velocity, is NaN or infinite
+  density_out_of_band,  ///< a fluid density left rho0 (1 -+ density_band)
+  particles_too_close,  ///< a fluid particle within min_distance_fraction dx of a neighbour
+  left_domain,          ///< a fluid particle left the domain along a non-periodic axis
+  time_step_collapse,   ///< dt below min_time_step, or not finite
+  moved_beyond_skin     ///< a fluid particle moved more than skin / 2 since the cell lists were built
 };
 
+/// A short English description of check, as Diagnosis::message() uses it.
 inline const char* to_string(FailureCheck check) {
   switch (check) {
     case FailureCheck::non_finite: return "non-finite value";
@@ -38,13 +40,14 @@ inline const char* to_string(FailureCheck check) {
 /// The diagnosis of an unstable run: when, which check, which particle (its original id, as
 /// given at construction), what quantity and its value.
 struct Diagnosis {
-  double time = 0;
-  long step = 0;
-  FailureCheck check = FailureCheck::non_finite;
-  std::uint32_t particle = 0;
-  std::string quantity;
-  double value = 0;
+  double time = 0;                                ///< time at the end of the failed step [s]
+  long step = 0;                                  ///< steps taken, the failed one included
+  FailureCheck check = FailureCheck::non_finite;  ///< which check fired
+  std::uint32_t particle = 0;                     ///< the particle's id (construction order)
+  std::string quantity;                           ///< what was checked, e.g. "density"
+  double value = 0;                               ///< its value
 
+  /// One line: the check, time, step, particle, quantity and value.
   std::string message() const {
     std::ostringstream os;
     os.precision(6);

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Run-time parameters of a solver and the initial particles of a scene.
 #include <vector>
 
@@ -25,7 +26,7 @@ struct SolverParameters {
   /// A symmetry plane x[symmetry_axis] = symmetry_position (-1: none): the fluid on its low
   /// side sees mirrored ghost particles across it, so a symmetric scene may model half.
   int symmetry_axis = -1;
-  S symmetry_position = 0;
+  S symmetry_position = 0;  ///< position of the symmetry plane along symmetry_axis [m]
 };
 
 /// The particles a scene starts from: fluid (with optional velocities and densities; rho0 and
@@ -34,11 +35,11 @@ struct SolverParameters {
 /// rest).
 template <std::floating_point S, int D>
 struct InitialParticles {
-  std::vector<Vec<S, D>> fluid;
-  std::vector<Vec<S, D>> fluid_velocity;
-  std::vector<S> fluid_density;
-  std::vector<Vec<S, D>> boundary;
-  std::vector<S> boundary_density;
+  std::vector<Vec<S, D>> fluid;           ///< fluid positions [m]
+  std::vector<Vec<S, D>> fluid_velocity;  ///< empty (all 0) or one per fluid particle [m/s]
+  std::vector<S> fluid_density;           ///< empty (all rho0) or one per fluid particle
+  std::vector<Vec<S, D>> boundary;        ///< boundary positions [m]
+  std::vector<S> boundary_density;        ///< empty (all rho0) or one per boundary particle
 };
 
 }  // namespace sph

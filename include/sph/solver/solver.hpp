@@ -11,6 +11,7 @@
 /// neighbours of a particle are nine (3D) contiguous runs of memory that the compiler
 /// vectorises. Every particle sums over its own neighbours (no write conflicts, no atomics),
 /// so results do not depend on the number of threads.
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -19,19 +20,13 @@
 #include <limits>
 #include <optional>
 #include <span>
-#include <string>
-#include <type_traits>
-#include <utility>
-#include <vector>
-
-#include <Eigen/Cholesky>
-
 #include <sph/boundary/concepts.hpp>
 #include <sph/core/error.hpp>
 #include <sph/core/types.hpp>
 #include <sph/density/concepts.hpp>
 #include <sph/eos/concepts.hpp>
 #include <sph/integrator/concepts.hpp>
+#include <sph/io/checkpoint.hpp>
 #include <sph/kernel/concepts.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/solver/compaction.hpp>
@@ -39,6 +34,12 @@
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/transport.hpp>
 #include <sph/viscosity/concepts.hpp>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <typeinfo>
+#include <utility>
+#include <vector>
 
 namespace sph {
 
@@ -47,7 +48,7 @@ struct Empty {};
 
 /// Number of independent components of a symmetric D x D tensor.
 template <int D>
-inline constexpr int symmetric_size = D * (D + 1) / 2;
+inline constexpr int symmetric_size = D*(D + 1) / 2;
 
 /// Row and column of component k of a symmetric tensor stored as xx, yy, (zz), xy, (xz, yz).
 template <int D>
@@ -77,18 +78,17 @@ struct SolverCounters {
   long steps = 0;
   long evaluations = 0;
   long filter_applications = 0;
-  long mls_fallbacks = 0;          ///< particles where MLS fell back to Shepard
-  double interactions = 0;         ///< candidate pairs within R visited by fluid particles
-  double closest_approach = 1e30;  ///< smallest pair distance seen at a rate evaluation, / dx
+  long mls_fallbacks = 0;            ///< particles where MLS fell back to Shepard
+  double interactions = 0;           ///< candidate pairs within R visited by fluid particles
+  double closest_approach = 1e30;    ///< smallest pair distance seen at a rate evaluation, / dx
   double closest_approach_time = 0;  ///< when it was seen [s]
 };
 
 template <std::floating_point S, int D, Kernel KernelT, EquationOfState EosT, Viscosity ViscosityT,
           DensityTreatment DensityT, class IntegratorT, BoundaryTreatment BoundaryT,
           TransportCorrection TransportT = NoXsph>
-  requires(D == 2 || D == 3) && (KernelT::dimension == D) &&
-          std::same_as<typename KernelT::scalar_type, S>
-class Solver {
+requires(D == 2 || D == 3) &&
+    (KernelT::dimension == D) && std::same_as<typename KernelT::scalar_type, S> class Solver {
  public:
   using scalar_type = S;
   static constexpr int dimension = D;
@@ -156,11 +156,15 @@ class Solver {
   }
 
   /// dt = C min(dt_f, dt_cv) (Monaghan & Kos 1999), and 0.125 h^2 / nu with laminar viscosity.
+  /// Also dt <= 0.45 skin / |v|max: no pair closes in by more than 0.9 skin within a step, so
+  /// the cell lists built at its start stay valid. With the default skin this limit binds
+  /// only for particles faster than about a quarter of c0 (a splash ejected at the
+  /// weakly compressible model's edge), where the run would otherwise have to stop.
   S time_step() const {
     S dt = p_.courant * std::min(dt_force_, dt_cv_);
     const S nu = c_.viscosity.kinematic_viscosity();
     if (nu > 0) dt = std::min(dt, S(0.125) * p_.h * p_.h / nu);
-    return dt;
+    return std::min(dt, dt_skin_);
   }
 
   // ---- running ----
@@ -195,9 +199,7 @@ class Solver {
   /// Shepard or MLS re-initialisation of the fluid density (see the filter components); step()
   /// calls it every period() steps. Positions must be within skin/2 of where the last sort put
   /// them, which holds between steps.
-  void reinitialise_density()
-    requires DensityT::reinitialises
-  {
+  void reinitialise_density() requires DensityT::reinitialises {
     ++counters_.filter_applications;
     constexpr int M = D + 1;
     const S r2max = radius_ * radius_;
@@ -216,31 +218,31 @@ class Solver {
         Eigen::Matrix<double, M, M> A = Eigen::Matrix<double, M, M>::Zero();
         Eigen::Matrix<double, M, 1> b = Eigen::Matrix<double, M, 1>::Zero();
         auto sum_group = [&](const detail::CellBins& bins, std::size_t offset) {
-          grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
-                                                   const Vector& shift) {
-            for (std::size_t jj = bins.begin(first); jj < bins.end(last); ++jj) {
-              const std::size_t j = offset + jj;
-              Eigen::Matrix<double, M, 1> e;
-              e[0] = 1;
-              double r2 = 0;
-              for (int d = 0; d < D; ++d) {
-                e[d + 1] = double(x_[std::size_t(d)][i] - x_[std::size_t(d)][j] - shift[d]);
-                r2 += e[d + 1] * e[d + 1];
-              }
-              if (r2 >= double(r2max)) continue;
-              // Moments in units of h, so that the conditioning test does not depend on units.
-              e.template tail<D>() /= double(p_.h);
-              const double w = double(c_.kernel.w(S(std::sqrt(r2))));
-              const double vol = double(mass_) / double(rho_[j]);
-              if (mls) {
-                A.noalias() += (w * vol) * e * e.transpose();
-                b.noalias() += (w * double(mass_)) * e;
-              } else {
-                A(0, 0) += w * vol;
-                b[0] += w * double(mass_);
-              }
-            }
-          });
+          grid_.for_each_neighbour_run(
+              coords, [&](std::size_t first, std::size_t last, const Vector& shift) {
+                for (std::size_t jj = bins.begin(first); jj < bins.end(last); ++jj) {
+                  const std::size_t j = offset + jj;
+                  Eigen::Matrix<double, M, 1> e;
+                  e[0] = 1;
+                  double r2 = 0;
+                  for (int d = 0; d < D; ++d) {
+                    e[d + 1] = double(x_[std::size_t(d)][i] - x_[std::size_t(d)][j] - shift[d]);
+                    r2 += e[d + 1] * e[d + 1];
+                  }
+                  if (r2 >= double(r2max)) continue;
+                  // Moments in units of h, so that the conditioning test does not depend on units.
+                  e.template tail<D>() /= double(p_.h);
+                  const double w = double(c_.kernel.w(S(std::sqrt(r2))));
+                  const double vol = double(mass_) / double(rho_[j]);
+                  if (mls) {
+                    A.noalias() += (w * vol) * e * e.transpose();
+                    b.noalias() += (w * double(mass_)) * e;
+                  } else {
+                    A(0, 0) += w * vol;
+                    b[0] += w * double(mass_);
+                  }
+                }
+              });
         };
         sum_group(fluid_bins_, nb_);
         if (nb_ > 0) sum_group(boundary_bins_, 0);
@@ -262,6 +264,80 @@ class Solver {
     std::copy(scratch_.begin(), scratch_.begin() + std::ptrdiff_t(nf_),
               rho_.begin() + std::ptrdiff_t(nb_));
     counters_.mls_fallbacks += fallbacks;
+  }
+
+  // ---- checkpoint ----
+
+  /// Writes everything the next step depends on: positions, velocities, densities and ids of
+  /// every particle (in their current order), the time, the counters, and the integrator's
+  /// history. Rates, pressures, ghosts and cell lists are recomputed from these, so a solver
+  /// restored with load_state continues bit for bit as this one would.
+  void save_state(StateWriter& w) const {
+    static_assert(CheckpointableIntegrator<IntegratorT>,
+                  "the integrator must provide save_state/load_state to be checkpointed");
+    if (failure_) {
+      throw checkpoint_error("sph: an unstable run cannot be checkpointed: " + failure_->message());
+    }
+    w.text(signature());
+    w.value(std::uint64_t(nb_));
+    w.value(std::uint64_t(nf_));
+    for (int d = 0; d < D; ++d) {
+      w.values(x_[std::size_t(d)]);
+      w.values(v_[std::size_t(d)]);
+    }
+    w.values(rho_);
+    w.values(id_);
+    w.value(time_);
+    w.value(last_dt_);
+    w.value(counters_);
+    c_.integrator.save_state(w);
+  }
+
+  /// Restores a state written by save_state of a solver of the same composition, parameters
+  /// and particle counts (this one constructed as that one was); throws checkpoint_error
+  /// naming what differs. On failure this solver is left unchanged.
+  void load_state(StateReader& r) {
+    static_assert(CheckpointableIntegrator<IntegratorT>,
+                  "the integrator must provide save_state/load_state to be checkpointed");
+    r.expect_text(signature(), "composition and parameters");
+    const auto nb = r.value<std::uint64_t>("boundary count");
+    const auto nf = r.value<std::uint64_t>("fluid count");
+    if (nb != nb_ || nf != nf_) {
+      throw checkpoint_error("sph: checkpoint has " + std::to_string(nb) + " boundary and " +
+                             std::to_string(nf) + " fluid particles, this run " +
+                             std::to_string(nb_) + " and " + std::to_string(nf_));
+    }
+    const std::size_t n = nb_ + nf_;
+    std::array<std::vector<S>, D> x, v;
+    std::vector<S> rho;
+    std::vector<std::uint32_t> id;
+    for (int d = 0; d < D; ++d) {
+      r.values(x[std::size_t(d)], n, "positions");
+      r.values(v[std::size_t(d)], n, "velocities");
+    }
+    r.values(rho, n, "densities");
+    r.values(id, n, "particle ids");
+    const auto time = r.value<double>("time");
+    const auto last_dt = r.value<S>("last time step");
+    const auto counters = r.value<SolverCounters>("counters");
+    IntegratorT integrator = c_.integrator;
+    integrator.load_state(r);
+    if (!r.at_end()) throw checkpoint_error("sph: checkpoint has bytes after the solver state");
+    for (int d = 0; d < D; ++d) {
+      x_[std::size_t(d)] = std::move(x[std::size_t(d)]);
+      v_[std::size_t(d)] = std::move(v[std::size_t(d)]);
+    }
+    rho_ = std::move(rho);
+    id_ = std::move(id);
+    time_ = time;
+    last_dt_ = last_dt;
+    counters_ = counters;
+    c_.integrator = std::move(integrator);
+    failure_.reset();
+    // The same stable sorts the next step would apply first: idempotent, so the step that
+    // follows sees exactly the order an uninterrupted run would.
+    sort_group(0, nb_, boundary_bins_, nullptr);
+    sort_fluid();
   }
 
   // ---- state ----
@@ -297,16 +373,16 @@ class Solver {
     if (!grid_.contains([&](int d) { return point[d]; })) return;
     const S r2max = radius_ * radius_;
     auto visit = [&](const detail::CellBins& bins, std::size_t offset) {
-      grid_.for_each_neighbour_run(
-          grid_.coords([&](int d) { return point[d]; }),
-          [&](std::size_t first, std::size_t last, const Vector& shift) {
-            for (std::size_t k = bins.begin(first); k < bins.end(last); ++k) {
-              const std::size_t j = offset + k;
-              const Vector rij = point - (position(j) + shift);
-              const S r2 = rij.squaredNorm();
-              if (r2 < r2max) f(j, rij, r2);
-            }
-          });
+      grid_.for_each_neighbour_run(grid_.coords([&](int d) { return point[d]; }),
+                                   [&](std::size_t first, std::size_t last, const Vector& shift) {
+                                     for (std::size_t k = bins.begin(first); k < bins.end(last);
+                                          ++k) {
+                                       const std::size_t j = offset + k;
+                                       const Vector rij = point - (position(j) + shift);
+                                       const S r2 = rij.squaredNorm();
+                                       if (r2 < r2max) f(j, rij, r2);
+                                     }
+                                   });
     };
     if (nb_ > 0) visit(boundary_bins_, 0);
     if (nf_ > 0) visit(fluid_bins_, nb_);
@@ -321,6 +397,7 @@ class Solver {
     for (const auto& c : x_) add(c);
     for (const auto& c : v_) add(c);
     for (const auto& c : a_) add(c);
+    for (const auto& c : x_sorted_) add(c);
     add(rho_);
     add(pr_);
     add(drho_);
@@ -346,6 +423,17 @@ class Solver {
   }
 
  private:
+  /// What a checkpoint must match: scalar, dimension, composition, and the parameters that
+  /// fix the particle set and the grid.
+  std::string signature() const {
+    std::ostringstream sig;
+    sig.precision(9);
+    sig << "sph solver: scalar " << sizeof(S) * 8 << " bit, " << D << "D, "
+        << typeid(ComponentsType).name();
+    for (S v : {p_.dx, p_.h, p_.rho0, p_.c0, p_.courant, skin_}) sig << ' ' << v;
+    return sig.str();
+  }
+
   static Vector gather(const std::array<std::vector<S>, D>& a, std::size_t i) {
     Vector out;
     for (int d = 0; d < D; ++d) out[d] = a[std::size_t(d)][i];
@@ -361,9 +449,18 @@ class Solver {
     detail::require_positive("h", p_.h);
     detail::require_positive("rho0", p_.rho0);
     detail::require_positive("c0", p_.c0);
-    detail::require(p_.courant > 0 && p_.courant <= 1, "courant", p_.courant,
-                    "must be in (0, 1]");
+    detail::require(p_.courant > 0 && p_.courant <= 1, "courant", p_.courant, "must be in (0, 1]");
     detail::require(p_.gravity.allFinite(), "gravity", p_.gravity.norm(), "must be finite");
+    detail::require(std::isfinite(p_.skin) && p_.skin <= 2 * p_.h, "skin", p_.skin,
+                    "must be < 0 (default h max(0.1, 0.6 courant)) or in [0, 2 h]");
+    const auto& mon = p_.monitor;
+    detail::require(mon.density_band > 0 && mon.density_band <= 1, "monitor density_band",
+                    mon.density_band, "must be in (0, 1]");
+    detail::require(mon.min_distance_fraction >= 0 && mon.min_distance_fraction < 1,
+                    "monitor min_distance_fraction", mon.min_distance_fraction,
+                    "must be in [0, 1)");
+    detail::require(mon.min_time_step >= 0 && std::isfinite(mon.min_time_step),
+                    "monitor min_time_step", mon.min_time_step, "must be finite and >= 0");
     detail::require(std::abs(c_.kernel.h() - p_.h) <= S(1e-6) * p_.h, "kernel h", c_.kernel.h(),
                     "must equal the solver's h = " + detail::format_value(p_.h));
     detail::require(init.fluid_velocity.empty() || init.fluid_velocity.size() == init.fluid.size(),
@@ -372,10 +469,10 @@ class Solver {
     detail::require(init.fluid_density.empty() || init.fluid_density.size() == init.fluid.size(),
                     "fluid_density size", init.fluid_density.size(),
                     "must be 0 or the fluid particle count");
-    detail::require(init.boundary_density.empty() ||
-                        init.boundary_density.size() == init.boundary.size(),
-                    "boundary_density size", init.boundary_density.size(),
-                    "must be 0 or the boundary particle count");
+    detail::require(
+        init.boundary_density.empty() || init.boundary_density.size() == init.boundary.size(),
+        "boundary_density size", init.boundary_density.size(),
+        "must be 0 or the boundary particle count");
     for (std::size_t k = 0; k < init.boundary_density.size(); ++k) {
       detail::require_positive("boundary_density[" + std::to_string(k) + "]",
                                init.boundary_density[k]);
@@ -403,8 +500,7 @@ class Solver {
                                " lies outside the domain (or is not finite)");
       }
       if (!init.fluid_density.empty()) {
-        detail::require_positive("fluid_density[" + std::to_string(k) + "]",
-                                 init.fluid_density[k]);
+        detail::require_positive("fluid_density[" + std::to_string(k) + "]", init.fluid_density[k]);
       }
     }
     for (std::size_t k = 0; k < init.boundary.size(); ++k) {
@@ -448,8 +544,8 @@ class Solver {
     bins.keys.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = begin + k;
-      bins.keys[k] = std::uint32_t(
-          grid_.linear(grid_.coords([&](int d) { return x_[std::size_t(d)][i]; })));
+      bins.keys[k] =
+          std::uint32_t(grid_.linear(grid_.coords([&](int d) { return x_[std::size_t(d)][i]; })));
     }
     bins.sort(grid_.cell_count());
     auto reorder = [&](auto& vec, auto& scratch) {
@@ -474,9 +570,14 @@ class Solver {
     wrap_periodic();
     reflect_at_symmetry_plane();
     sort_group(nb_, nb_ + nf_, fluid_bins_, &fluid_cells_);
+    for (int d = 0; d < D; ++d) {
+      x_sorted_[std::size_t(d)].assign(x_[std::size_t(d)].begin() + std::ptrdiff_t(nb_),
+                                       x_[std::size_t(d)].end());
+    }
     full_order_.resize(nb_ + nf_);
     for (std::size_t i = 0; i < nb_; ++i) full_order_[i] = std::uint32_t(i);
-    for (std::size_t k = 0; k < nf_; ++k) full_order_[nb_ + k] = std::uint32_t(nb_ + fluid_bins_.order[k]);
+    for (std::size_t k = 0; k < nf_; ++k)
+      full_order_[nb_ + k] = std::uint32_t(nb_ + fluid_bins_.order[k]);
     c_.integrator.reorder(full_order_);
     rebuild_ghosts();
   }
@@ -553,9 +654,7 @@ class Solver {
 
   /// Mirrors the SPS stress onto the ghosts: components with one index along the plane's
   /// normal change sign.
-  void mirror_ghost_stress()
-    requires uses_sps
-  {
+  void mirror_ghost_stress() requires uses_sps {
     if (ng_ == 0) return;
     const int ax = p_.symmetry_axis;
     const std::size_t g0 = nb_ + nf_;
@@ -598,7 +697,8 @@ class Solver {
     s.rho = rho_.data() + offset;
     s.pr = pr_.data() + offset;
     if constexpr (uses_sps) {
-      for (int k = 0; k < tau_size; ++k) s.tau[std::size_t(k)] = tau_[std::size_t(k)].data() + offset;
+      for (int k = 0; k < tau_size; ++k)
+        s.tau[std::size_t(k)] = tau_[std::size_t(k)].data() + offset;
     }
     return s;
   }
@@ -624,19 +724,19 @@ class Solver {
 
   int collect_runs(const typename CellGrid<S, D>::Coords& coords, std::array<Run, 27>& runs) const {
     int nruns = 0;
-    grid_.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
-                                             const Vector& shift) {
-      Run run{fluid_bins_.begin(first), fluid_bins_.end(last), 0, 0, 0, 0, shift};
-      if (nb_ > 0) {
-        run.bb = boundary_bins_.begin(first);
-        run.be = boundary_bins_.end(last);
-      }
-      if (ng_ > 0) {
-        run.gb = ghost_bins_.begin(first);
-        run.ge = ghost_bins_.end(last);
-      }
-      runs[std::size_t(nruns++)] = run;
-    });
+    grid_.for_each_neighbour_run(
+        coords, [&](std::size_t first, std::size_t last, const Vector& shift) {
+          Run run{fluid_bins_.begin(first), fluid_bins_.end(last), 0, 0, 0, 0, shift};
+          if (nb_ > 0) {
+            run.bb = boundary_bins_.begin(first);
+            run.be = boundary_bins_.end(last);
+          }
+          if (ng_ > 0) {
+            run.gb = ghost_bins_.begin(first);
+            run.ge = ghost_bins_.end(last);
+          }
+          runs[std::size_t(nruns++)] = run;
+        });
     return nruns;
   }
 
@@ -742,7 +842,7 @@ class Solver {
   void fluid_pass() {
     const Source src = source(0);
     const std::size_t ghost0 = nb_ + nf_;
-    S amax2 = 0, mu_max = 0, r2_min = std::numeric_limits<S>::max();
+    S amax2 = 0, mu_max = 0, vmax2 = 0, r2_min = std::numeric_limits<S>::max();
     double pairs = 0;
     std::size_t closest = 0;
     const std::ptrdiff_t nc = std::ptrdiff_t(fluid_cells_.size());
@@ -750,7 +850,7 @@ class Solver {
     const S r2max = radius_ * radius_;
 #pragma omp parallel
     {
-      S t_amax2 = 0, t_mu = 0, t_r2 = std::numeric_limits<S>::max();
+      S t_amax2 = 0, t_mu = 0, t_v2 = 0, t_r2 = std::numeric_limits<S>::max();
       double t_pairs = 0;
       Buffer fluid_buf, bound_buf;
       std::size_t t_closest = 0;
@@ -803,6 +903,9 @@ class Solver {
           }
           t_amax2 = std::max(t_amax2, acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
           t_mu = std::max(t_mu, s.mu_max);
+          S v2 = 0;
+          for (int d = 0; d < D; ++d) v2 += v_[std::size_t(d)][i] * v_[std::size_t(d)][i];
+          t_v2 = std::max(t_v2, v2);
           if (s.r2_min < t_r2) {
             t_r2 = s.r2_min;
             t_closest = i;
@@ -814,6 +917,7 @@ class Solver {
       {
         amax2 = std::max(amax2, t_amax2);
         mu_max = std::max(mu_max, t_mu);
+        vmax2 = std::max(vmax2, t_v2);
         if (t_r2 < r2_min || (t_r2 == r2_min && t_closest < closest)) {
           r2_min = t_r2;
           closest = t_closest;
@@ -823,6 +927,7 @@ class Solver {
     }
     dt_force_ = amax2 > 0 ? std::sqrt(p_.h / std::sqrt(amax2)) : std::numeric_limits<S>::max();
     dt_cv_ = p_.h / (c_.eos.sound_speed(p_.rho0) + mu_max);
+    dt_skin_ = vmax2 > 0 ? S(0.45) * skin_ / std::sqrt(vmax2) : std::numeric_limits<S>::max();
     closest_r2_ = r2_min;
     closest_particle_ = closest;
     const double closest_fraction = std::sqrt(double(r2_min)) / double(p_.dx);
@@ -866,7 +971,7 @@ class Solver {
           const S xi = x_[0][i] - run.shift[0], yi = x_[1][i] - run.shift[1];
           const S zi = D == 3 ? x_[D - 1][i] - run.shift[D - 1] : S(0);
           for (const auto& [jb, je] : {std::pair{nb_ + run.fb, nb_ + run.fe},
-                                      std::pair{ghost0 + run.gb, ghost0 + run.ge}}) {
+                                       std::pair{ghost0 + run.gb, ghost0 + run.ge}}) {
             for (std::size_t j = jb; j < je;) {
               j = detail::compact_within<S, D>(xi, yi, zi, fx, fy, fz, j, je, r2max, buf);
               if (buf.full()) sweep(dr);
@@ -882,9 +987,7 @@ class Solver {
   /// Strain rate and SPS stress of every fluid particle (Dalrymple & Rogers 2006): the
   /// velocity gradient sum_b V_b (v_b - v_a) (x) grad_a W_ab over fluid and boundary
   /// neighbours; tau is stored divided by rho^2, as the momentum equation uses it.
-  void sps_pass()
-    requires uses_sps
-  {
+  void sps_pass() requires uses_sps {
     const S r2max = radius_ * radius_;
     const std::size_t ghost0 = nb_ + nf_;
     const S* xs[3] = {x_[0].data(), x_[1].data(), x_[D - 1].data()};
@@ -928,9 +1031,9 @@ class Solver {
           const Run& run = runs[std::size_t(r)];
           const S xi = xs[0][i] - run.shift[0], yi = xs[1][i] - run.shift[1];
           const S zi = D == 3 ? xs[2][i] - run.shift[D - 1] : S(0);
-          for (const auto& [jb, je] : {std::pair{nb_ + run.fb, nb_ + run.fe},
-                                       std::pair{run.bb, run.be},
-                                       std::pair{ghost0 + run.gb, ghost0 + run.ge}}) {
+          for (const auto& [jb, je] :
+               {std::pair{nb_ + run.fb, nb_ + run.fe}, std::pair{run.bb, run.be},
+                std::pair{ghost0 + run.gb, ghost0 + run.ge}}) {
             for (std::size_t j = jb; j < je;) {
               j = detail::compact_within<S, D>(xi, yi, zi, xs[0], xs[1], xs[2], j, je, r2max, buf);
               if (buf.full()) sweep();
@@ -976,8 +1079,8 @@ class Solver {
     };
     const S lo = p_.rho0 * S(1 - m.density_band), hi = p_.rho0 * S(1 + m.density_band);
     const auto& dom = p_.domain;
-    S vmax = 0;
-    std::size_t fastest = nb_;
+    S moved2 = 0;
+    std::size_t farthest = nb_;
     for (std::size_t i = 0; i < nb_ + nf_; ++i) {
       if (!std::isfinite(rho_[i])) return fail(FailureCheck::non_finite, i, "density", rho_[i]);
       if (i < nb_) continue;
@@ -987,17 +1090,20 @@ class Solver {
         if (!std::isfinite(vd)) return fail(FailureCheck::non_finite, i, "velocity", vd);
         const bool periodic = dom.periodic[std::size_t(d)];
         if (!periodic && (xd < dom.lo[d] || xd > dom.hi[d])) {
-          return fail(FailureCheck::left_domain, i, "position along axis " + std::to_string(d),
-                      xd);
+          return fail(FailureCheck::left_domain, i, "position along axis " + std::to_string(d), xd);
         }
       }
       if (rho_[i] < lo || rho_[i] > hi) {
         return fail(FailureCheck::density_out_of_band, i, "density", rho_[i]);
       }
-      const S speed = velocity(i).norm();
-      if (speed > vmax) {
-        vmax = speed;
-        fastest = i;
+      S d2 = 0;
+      for (int d = 0; d < D; ++d) {
+        const S dd = x_[std::size_t(d)][i] - x_sorted_[std::size_t(d)][i - nb_];
+        d2 += dd * dd;
+      }
+      if (d2 > moved2) {
+        moved2 = d2;
+        farthest = i;
       }
     }
     const S dmin = S(m.min_distance_fraction) * p_.dx;
@@ -1008,9 +1114,10 @@ class Solver {
     if (double(dt) < m.min_time_step || !std::isfinite(dt)) {
       return fail(FailureCheck::time_step_collapse, nb_, "dt", dt);
     }
-    if (2 * dt * vmax > skin_) {
-      return fail(FailureCheck::moved_beyond_skin, fastest, "2 dt |v|max / skin",
-                  2 * dt * vmax / skin_);
+    if (4 * moved2 > skin_ * skin_) {
+      return fail(FailureCheck::moved_beyond_skin, farthest,
+                  "displacement since the cell lists were built / (skin / 2)",
+                  2 * std::sqrt(moved2) / skin_);
     }
     return std::nullopt;
   }
@@ -1035,6 +1142,10 @@ class Solver {
   std::vector<std::uint32_t> id_scratch_;
   std::vector<std::uint32_t> full_order_;
   S dt_force_ = std::numeric_limits<S>::max(), dt_cv_ = std::numeric_limits<S>::max();
+  S dt_skin_ = std::numeric_limits<S>::max();
+  /// Fluid positions at the last sort: the cell lists are valid while no particle is more
+  /// than skin / 2 from here (the monitor checks it exactly).
+  std::array<std::vector<S>, D> x_sorted_;
   S closest_r2_ = std::numeric_limits<S>::max();
   std::size_t closest_particle_ = 0;
   double time_ = 0;

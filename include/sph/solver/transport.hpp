@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Transport-velocity components: the velocity V_a that moves a particle (Eq. 14).
 #include <concepts>
 
@@ -8,8 +9,9 @@ namespace sph {
 
 /// Particles move with their own velocity: V_a = v_a.
 struct NoXsph {
-  static constexpr bool enabled = false;
-  static constexpr const char* name = "none";
+  static constexpr bool enabled = false;       ///< No XSPH sum.
+  static constexpr const char* name = "none";  ///< Short name of the component.
+  /// 0 (unused).
   double epsilon() const { return 0; }
 };
 
@@ -18,11 +20,13 @@ struct NoXsph {
 template <std::floating_point S>
 class Xsph {
  public:
-  static constexpr bool enabled = true;
-  static constexpr const char* name = "xsph";
+  static constexpr bool enabled = true;        ///< The solver computes the XSPH sum.
+  static constexpr const char* name = "xsph";  ///< Short name of the component.
+  /// epsilon in [0, 1].
   explicit Xsph(S epsilon = S(0.5)) : epsilon_(epsilon) {
     detail::require_in_range("xsph epsilon", epsilon, S(0), S(1));
   }
+  /// The coefficient eps.
   S epsilon() const { return epsilon_; }
 
  private:

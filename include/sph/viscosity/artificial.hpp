@@ -1,10 +1,6 @@
 #pragma once
-/// Artificial viscosity (Monaghan 1992), the seed paper's Eq. (10):
-///   Pi_ab = -alpha c_ab mu_ab / rho_ab if v_ab . r_ab < 0, else 0,
-///   mu_ab = h v_ab . r_ab / (r_ab^2 + eta^2), eta^2 = 0.01 h^2,
-/// with c_ab the reference sound speed c0 (as DualSPHysics does; the paper's mean of the two
-/// particles' sound speeds differs from c0 by at most a few percent in weakly compressible flow)
-/// and rho_ab the mean density. alpha = 0.1 in the paper.
+/// \file
+/// The artificial viscosity of Monaghan (1992).
 #include <concepts>
 
 #include <sph/core/error.hpp>
@@ -12,14 +8,22 @@
 
 namespace sph {
 
+/// Artificial viscosity (Monaghan 1992), the seed paper's Eq. (10):
+///
+///   Pi_ab = -alpha c_ab mu_ab / rho_ab if v_ab . r_ab < 0, else 0,
+///   mu_ab = h v_ab . r_ab / (r_ab^2 + eta^2), eta^2 = 0.01 h^2,
+///
+/// with c_ab the reference sound speed c0 (as DualSPHysics does; the paper's mean of the two
+/// particles' sound speeds differs from c0 by at most a few percent in weakly compressible flow)
+/// and rho_ab the mean density. alpha = 0.1 in the paper.
 template <std::floating_point S>
 class ArtificialViscosity {
  public:
-  using scalar_type = S;
-  static constexpr bool has_pi = true;
-  static constexpr bool has_lambda = false;
-  static constexpr bool uses_sps = false;
-  static constexpr const char* name = "artificial";
+  using scalar_type = S;                  ///< Scalar type of every term.
+  static constexpr bool has_pi = true;    ///< Adds Pi_ab to the pressure term.
+  static constexpr bool has_lambda = false;  ///< No term along v_ab.
+  static constexpr bool uses_sps = false;    ///< No sub-particle-scale stress.
+  static constexpr const char* name = "artificial";  ///< Short name of the component.
 
   /// alpha in [0, 10]; h smoothing length; c0 reference sound speed.
   ArtificialViscosity(S alpha, S h, S c0) : alpha_(alpha), h_(h), c0_(c0), eta2_(S(0.01) * h * h) {
@@ -28,9 +32,12 @@ class ArtificialViscosity {
     detail::require_positive("c0", c0);
   }
 
+  /// The coefficient alpha.
   S alpha() const { return alpha_; }
+  /// 0: not a physical viscosity, so no viscous time-step limit.
   S kinematic_viscosity() const { return S(0); }
 
+  /// {Pi_ab, 0} for the pair p.
   ViscousTerms<S> terms(const PairState<S>& p) const {
     const S mu = h_ * p.vr / (p.r2 + eta2_);
     const S pi = -alpha_ * c0_ * mu * 2 / (p.rho_a + p.rho_b);

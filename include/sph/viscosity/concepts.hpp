@@ -1,6 +1,9 @@
 #pragma once
-/// The Viscosity concept. A viscosity component is pointwise physics for one pair a-b; the
-/// solver's particle loop sums it. Its acceleration on a is
+/// \file
+/// The Viscosity and SpsViscosity concepts.
+///
+/// A viscosity component is pointwise physics for one pair a-b; the solver's particle loop sums
+/// it. Its acceleration on a is
 ///   m_b * ( -pi_ab * grad_a W_ab + lambda_ab * v_ab )
 /// (pi: an artificial pressure-like term as in Monaghan 1992; lambda: the coefficient of a
 /// laminar term as in Lo & Shao 2002), plus, when uses_sps is true, the sub-particle-scale
@@ -28,6 +31,8 @@ struct ViscousTerms {
   S lambda;  ///< multiplies m_b v_ab
 };
 
+/// A viscosity: scalar_type, the traits has_pi, has_lambda and uses_sps, terms(PairState)
+/// returning ViscousTerms, and kinematic_viscosity() (> 0 adds the viscous time-step limit).
 template <class V>
 concept Viscosity = std::floating_point<typename V::scalar_type> &&
     requires(const V& visc, PairState<typename V::scalar_type> pair) {

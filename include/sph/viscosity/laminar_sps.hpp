@@ -1,10 +1,6 @@
 #pragma once
-/// Laminar viscosity plus Sub-Particle-Scale turbulence (Gotoh et al. 2001; Dalrymple & Rogers
-/// 2006), the seed paper's Eq. (13). The laminar part is LaminarViscosity; the SPS stress is the
-/// eddy-viscosity closure, with Favre averaging,
-///   tau_ij / rho = nu_t (2 S_ij - 2/3 S_kk delta_ij) - 2/3 C_I dl^2 |S|^2 delta_ij,
-///   nu_t = (C_s dl)^2 |S|, |S| = sqrt(2 S_ij S_ij),
-/// with Smagorinsky C_s = 0.12, C_I = 0.0066 and dl the particle spacing.
+/// \file
+/// Laminar viscosity plus the Sub-Particle-Scale turbulence closure of Gotoh et al. (2001).
 #include <cmath>
 #include <concepts>
 
@@ -13,15 +9,25 @@
 
 namespace sph {
 
+/// Laminar viscosity plus Sub-Particle-Scale turbulence (Gotoh et al. 2001; Dalrymple & Rogers
+/// 2006), the seed paper's Eq. (13). The laminar part is LaminarViscosity; the SPS stress is the
+/// eddy-viscosity closure, with Favre averaging,
+///
+///   tau_ij / rho = nu_t (2 S_ij - 2/3 S_kk delta_ij) - 2/3 C_I dl^2 |S|^2 delta_ij,
+///   nu_t = (C_s dl)^2 |S|, |S| = sqrt(2 S_ij S_ij),
+///
+/// with Smagorinsky C_s = 0.12, C_I = 0.0066 and dl the particle spacing.
 template <std::floating_point S>
 class LaminarSpsViscosity {
  public:
-  using scalar_type = S;
-  static constexpr bool has_pi = false;
-  static constexpr bool has_lambda = true;
-  static constexpr bool uses_sps = true;
-  static constexpr const char* name = "laminar+sps";
+  using scalar_type = S;                     ///< Scalar type of every term.
+  static constexpr bool has_pi = false;      ///< No term in the pressure part.
+  static constexpr bool has_lambda = true;   ///< Adds the laminar lambda_ab v_ab.
+  static constexpr bool uses_sps = true;     ///< The solver computes the SPS stress with sps_stress().
+  static constexpr const char* name = "laminar+sps";  ///< Short name of the component.
 
+  /// nu0 >= 0 kinematic viscosity [m^2/s]; h smoothing length; dl > 0 particle spacing;
+  /// cs (Smagorinsky constant) and ci in [0, 1].
   LaminarSpsViscosity(S nu0, S h, S dl, S cs = S(0.12), S ci = S(0.0066))
       : laminar_(nu0, h), cs_dl2_((cs * dl) * (cs * dl)), ci_dl2_(ci * dl * dl) {
     detail::require_positive("dl", dl);
@@ -29,8 +35,10 @@ class LaminarSpsViscosity {
     detail::require_in_range("ci", ci, S(0), S(1));
   }
 
+  /// nu0 of the laminar part (the eddy viscosity does not enter the time step).
   S kinematic_viscosity() const { return laminar_.kinematic_viscosity(); }
 
+  /// The laminar terms of LaminarViscosity for the pair p.
   ViscousTerms<S> terms(const PairState<S>& p) const { return laminar_.terms(p); }
 
   /// tau = rho (nu_t (2 S - 2/3 tr(S) I) - 2/3 C_I dl^2 |S|^2 I) from the strain rate S.

@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""Reliability of sph-dambreak on a short, coarse 3D run (dx = 0.08 m, 0.1 s):
+- determinism: the same inputs give bitwise-identical outputs, run after run and on 1 or 2
+  threads;
+- checkpoint and resume: a run stopped halfway (by --max-steps) and resumed gives gauges,
+  pressures, snapshots and final particles bitwise identical to the run that went straight
+  through;
+- interrupt: SIGINT and SIGTERM during a run exit with status 4 after writing a checkpoint;
+  resuming it reproduces the straight run;
+- damaged checkpoints (truncated, corrupted, other version, not a checkpoint) are refused with
+  a message and status 2, and the outputs they would continue are left untouched."""
+import filecmp
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+exe = sys.argv[1]
+root = tempfile.mkdtemp(prefix="sph-reliability-")
+common = ["--dx", "0.08", "--vtk-every", "0.025", "--no-progress"]
+T_END = "0.1"
+outputs = ["gauges.csv", "pressure.csv", "particles.pvd"]
+
+
+def run(args, expect):
+    res = subprocess.run([exe] + args, capture_output=True, text=True)
+    assert res.returncode == expect, (args, res.returncode, res.stdout, res.stderr)
+    return res
+
+
+def folder(name):
+    return os.path.join(root, name)
+
+
+def snapshots(d):
+    return sorted(f for f in os.listdir(d) if f.endswith(".vtu"))
+
+
+def same_outputs(a, b):
+    files = outputs + snapshots(a)
+    assert snapshots(a) == snapshots(b), (snapshots(a), snapshots(b))
+    match, mismatch, errors = filecmp.cmpfiles(a, b, files, shallow=False)
+    assert not mismatch and not errors, f"{a} and {b} differ in {mismatch + errors}"
+    return len(files)
+
+
+# Determinism: three straight runs, two on 2 threads and one on 1.
+run(common + ["--t-end", T_END, "--threads", "2", "--out", folder("A")], 0)
+run(common + ["--t-end", T_END, "--threads", "2", "--out", folder("A2")], 0)
+run(common + ["--t-end", T_END, "--threads", "1", "--out", folder("A1")], 0)
+n = same_outputs(folder("A"), folder("A2"))
+same_outputs(folder("A"), folder("A1"))
+print(f"determinism: {n} files bitwise identical over 3 runs (2, 2 and 1 threads)")
+steps = json.load(open(os.path.join(folder("A"), "run.json")))["steps"]
+assert steps > 20, steps
+
+# Stop halfway by the step limit, with periodic checkpoints; resume to the end.
+run(common + ["--t-end", T_END, "--threads", "2", "--max-steps", str(steps // 2),
+              "--checkpoint-every", "0.01", "--out", folder("B")], 0)
+ckpt = os.path.join(folder("B"), "checkpoint.sphc")
+assert os.path.exists(ckpt) and not os.path.exists(ckpt + ".tmp")
+run(["--resume", ckpt, "--max-steps", "100000000", "--threads", "2", "--no-progress"], 0)
+same_outputs(folder("A"), folder("B"))
+b = json.load(open(os.path.join(folder("B"), "run.json")))
+assert b["status"] == "completed" and b["steps"] == steps and b["resumed_from"] == ckpt
+print(f"checkpoint: stopped at step {steps // 2} of {steps}, resumed: outputs bitwise identical")
+
+# A resumed run refuses to change the scene.
+res = run(["--resume", ckpt, "--dx", "0.05"], 2)
+assert "--dx" in res.stderr and "fixed by the checkpoint" in res.stderr, res.stderr
+
+# Interrupt with each signal while the run is in progress, then resume.
+for sig in (signal.SIGINT, signal.SIGTERM):
+    d = folder(f"C{int(sig)}")
+    os.makedirs(d)
+    proc = subprocess.Popen([exe] + common + ["--t-end", T_END, "--threads", "2", "--out", d],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    gauges = os.path.join(d, "gauges.csv")
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if os.path.exists(gauges) and sum(1 for _ in open(gauges)) > 6:
+            break
+        time.sleep(0.005)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 4, (sig, proc.returncode, out, err)
+    info = json.load(open(os.path.join(d, "run.json")))
+    assert info["status"] == "interrupted", info["status"]
+    t_stop = info["simulated_time"]
+    assert 0 < t_stop < float(T_END), t_stop
+    run(["--resume", os.path.join(d, "checkpoint.sphc"), "--no-progress"], 0)
+    same_outputs(folder("A"), d)
+    print(f"{signal.Signals(sig).name}: stopped at t = {t_stop:.4f} s with status 4; "
+          "resumed: outputs bitwise identical")
+
+# Damaged checkpoints are refused before the outputs are touched.
+good = open(ckpt, "rb").read()
+gauges_before = open(os.path.join(folder("B"), "gauges.csv"), "rb").read()
+bad = {
+    "truncated": (good[: len(good) // 2], "truncated"),
+    "corrupted": (good[:200] + bytes([good[200] ^ 1]) + good[201:], "checksum mismatch"),
+    "version": (good[:8] + bytes([good[8] + 1]) + good[9:], "format version 2"),
+    "foreign": (b"t,H1,H2,H3,H4\n", "not an sph checkpoint"),
+    "empty": (b"", "not an sph checkpoint"),
+}
+for name, (content, needle) in bad.items():
+    path = os.path.join(folder("B"), f"{name}.sphc")
+    open(path, "wb").write(content)
+    res = run(["--resume", path, "--no-progress"], 2)
+    assert needle in res.stderr, (name, res.stderr)
+    print(f"{name} checkpoint refused: {res.stderr.strip().splitlines()[0]}")
+res = run(["--resume", os.path.join(root, "missing.sphc")], 2)
+assert "cannot open checkpoint" in res.stderr, res.stderr
+assert open(os.path.join(folder("B"), "gauges.csv"), "rb").read() == gauges_before
+
+shutil.rmtree(root)
+print("reliability: all checks passed")
