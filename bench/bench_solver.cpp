@@ -47,10 +47,7 @@
 #include <omp.h>
 #endif
 
-// The scene builder of the example; the measured-data path is not used here.
-#ifndef SPH_DAMBREAK_DATA
-#define SPH_DAMBREAK_DATA ""
-#endif
+// The scene builder of the example and its MARIN scene file (examples/dambreak/marin.toml).
 #include "../examples/dambreak/dambreak.hpp"
 
 namespace {
@@ -74,19 +71,27 @@ void set_threads(int n) {
 #endif
 }
 
+/// The MARIN scene, read once.
+const dambreak::Scene& marin_scene() {
+  static const dambreak::Scene scene = dambreak::read_scene(SPH_DAMBREAK_DIR "/marin.toml");
+  return scene;
+}
+
 /// Spacing giving about n particles in total (fluid + boundary), computed once per n.
 double dx_for(long n) {
   static std::map<long, double> memo;
   auto it = memo.find(n);
-  if (it == memo.end()) it = memo.emplace(n, dambreak::dx_for_particles(double(n))).first;
+  if (it == memo.end())
+    it = memo.emplace(n, dambreak::dx_for_particles(marin_scene(), double(n))).first;
   return it->second;
 }
 
 /// The example's MARIN particle set (built in float, as the example does), in scalar S.
 template <class S>
 sph::InitialParticles<S, D> marin(double dx) {
-  const float c0 = float(10 * std::sqrt(dambreak::g * dambreak::water_depth));
-  const auto f = dambreak::marin_particles(float(dx), sph::Tait<float>(float(dambreak::rho0), c0));
+  const auto& sc = marin_scene();
+  const auto f = dambreak::scene_particles(
+      sc, float(dx), sph::Tait<float>(float(sc.rho0), float(sc.sound_speed())));
   if constexpr (std::is_same_v<S, float>) {
     return f;
   } else {
@@ -100,8 +105,8 @@ sph::InitialParticles<S, D> marin(double dx) {
 }
 
 template <class S, class Visc, class Integ, class Transport>
-using SolverT = sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, Visc, sph::NoDensityTreatment,
-                            Integ, sph::DynamicBoundary<S>, Transport>;
+using SolverT = sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, Visc,
+                            sph::NoDensityTreatment, Integ, sph::DynamicBoundary<S>, Transport>;
 
 /// The solver as run_scene / run_with_integrator compose it (alpha = 0.1, nu = 1e-6 m^2/s,
 /// XSPH eps = 0.5, courant 0.2, the example's domain).
@@ -113,20 +118,20 @@ Solver* make_solver(double dx_d) {
   using Transport = std::remove_cvref_t<decltype(std::declval<Solver>().components().transport)>;
   using Vector = sph::Vec<S, D>;
   const S dx = S(dx_d), h = S(1.3) * dx;
-  const S c0 = S(10 * std::sqrt(dambreak::g * dambreak::water_depth));
-  const S rho0 = S(dambreak::rho0);
+  const auto& sc = marin_scene();
+  const S c0 = S(sc.sound_speed());
+  const S rho0 = S(sc.rho0);
   const sph::Tait<S> eos(rho0, c0);
   sph::SolverParameters<S, D> par;
   par.dx = dx;
   par.h = h;
   par.rho0 = rho0;
   par.c0 = c0;
-  par.gravity = Vector(0, 0, S(-dambreak::g));
+  par.gravity = Vector(0, 0, S(-sc.g));
   par.courant = S(0.2);
   const S margin = S(4) * h;
   par.domain.lo = Vector(-margin, -margin, -margin);
-  par.domain.hi =
-      Vector(S(dambreak::tank_length) + margin, S(dambreak::tank_width) + margin, S(1.6));
+  par.domain.hi = Vector(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
   Visc visc = [&] {
     if constexpr (Visc::uses_sps) {
       return Visc(S(1e-6), h, dx);
@@ -141,9 +146,9 @@ Solver* make_solver(double dx_d) {
       return Transport{};
     }
   }();
-  typename Solver::ComponentsType comp{sph::WendlandC2<S, D>(h), eos, visc,
-                                       sph::NoDensityTreatment{}, Integ{},
-                                       sph::DynamicBoundary<S>(rho0), transport};
+  typename Solver::ComponentsType comp{
+      sph::WendlandC2<S, D>(h),      eos,      visc, sph::NoDensityTreatment{}, Integ{},
+      sph::DynamicBoundary<S>(rho0), transport};
   return new Solver(std::move(comp), par, marin<S>(dx_d));
 }
 
@@ -294,8 +299,9 @@ int main(int argc, char** argv) {
   }
   register_all(large);
   benchmark::AddCustomContext("sph_version", sph::version_string);
-  benchmark::AddCustomContext("scene", "MARIN 3D dam break (examples/dambreak), Wendland C2, "
-                                       "h = 1.3 dx, Tait, dynamic boundaries, 2 layers");
+  benchmark::AddCustomContext("scene",
+                              "MARIN 3D dam break (examples/dambreak), Wendland C2, "
+                              "h = 1.3 dx, Tait, dynamic boundaries, 2 layers");
   benchmark::AddCustomContext("omp_procs", std::to_string(hardware_threads()));
 #if defined(__AVX512F__)
   benchmark::AddCustomContext("compaction", "AVX-512 compress (float), scalar (double)");

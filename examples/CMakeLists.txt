@@ -1,1 +1,4 @@
 add_subdirectory(dambreak)
+add_subdirectory(hydrostatic_2d)
+add_subdirectory(collapse_2d)
+add_subdirectory(custom_components)

@@ -12,9 +12,11 @@ PACKAGES=(
   doctest-dev       # tests
   libbenchmark-dev  # bench/
   libnanoflann-dev  # k-d tree neighbour search
+  libtomlplusplus-dev  # scene files of the dam-break example
   python3
   python3-numpy
   python3-vtk9      # reading the VTK output in validation scripts
+  xvfb xauth        # rendering snapshots headlessly (examples/dambreak/render_snapshots.py)
   gnuplot-nox       # validation plots
   doxygen           # optional API reference (target sph_doc)
 )

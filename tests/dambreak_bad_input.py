@@ -1,10 +1,26 @@
 #!/usr/bin/env python3
-"""Bad command lines of sph-dambreak: each must exit with status 2 (not crash, not run) and a
-message naming the option, the value and the allowed range."""
+"""Bad command lines and bad scene files of sph-dambreak: each must exit with status 2 (not
+crash, not run) and a message naming the option or key, the value and what is allowed."""
+import os
 import subprocess
 import sys
+import tempfile
 
 exe = sys.argv[1]
+marin = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "dambreak",
+                     "marin.toml")
+good = open(marin).read()
+scenes = tempfile.mkdtemp(prefix="sph-bad-scenes-")
+
+
+def scene(name, text):
+    """A scene file in the temporary folder (its measured file is the bundled one)."""
+    path = os.path.join(scenes, name + ".toml")
+    text = text.replace('file = "data/measured_H2_H4_P1.csv"',
+                        'file = "' + os.path.join(os.path.dirname(marin), "data",
+                                                  "measured_H2_H4_P1.csv") + '"')
+    open(path, "w").write(text)
+    return path
 table = [
     (["--dx", "0"], "invalid --dx '0': must be a number of metres in [0.005, 0.2]"),
     (["--dx", "-0.04"], "invalid --dx '-0.04'"),
@@ -39,6 +55,41 @@ table = [
     (["study", "--cases", "1,13"], "invalid --cases '13'"),
     (["study", "--resume", "x.sphc"], "invalid --resume 'x.sphc': resumes single runs only"),
     (["stability", "--courant", "5"], "invalid --courant '5'"),
+    (["--scene", "/nonexistent/scene.toml"], "scene /nonexistent/scene.toml: cannot read"),
+    (["--scene", scene("unknown_key", good.replace("wall_layers = 2", "wall_layers = 2\ncolour = 3"))],
+     "tank.colour = 3: unknown key"),
+    (["--scene", scene("typo_table", good.replace("[fluid]", "[fluids]"))], "fluids = "),
+    (["--scene", scene("syntax", good.replace("size = [3.22, 1.0, 1.0]", "size = [3.22, 1.0"))],
+     "syntax.toml:"),
+    (["--scene", scene("no_tank", good.replace("[tank]", "[tank_]"))], "tank = (missing): is required"),
+    (["--scene", scene("size2", good.replace("size = [3.22, 1.0, 1.0]", "size = [3.22, 1.0]"))],
+     "tank.size = [3.22, 1]: must be [length, width, height]"),
+    (["--scene", scene("negative", good.replace("size = [3.22, 1.0, 1.0]", "size = [3.22, -1.0, 1.0]"))],
+     "tank.size = "),
+    (["--scene", scene("water_out", good.replace("max = [3.22, 1.0, 0.55]", "max = [3.5, 1.0, 0.55]"))],
+     "water.max = [3.5, 1, 0.55]: must lie inside the tank"),
+    (["--scene", scene("water_flat", good.replace("max = [3.22, 1.0, 0.55]", "max = [3.22, 1.0, 0.0]"))],
+     "water.max = [3.22, 1, 0]: must exceed min"),
+    (["--scene", scene("floating", good.replace("min = [0.6635, 0.2985, 0.0]", "min = [0.6635, 0.2985, 0.1]"))],
+     "obstacle[0].min = [0.6635, 0.2985, 0.1]: z must be 0"),
+    (["--scene", scene("gauge_out", good.replace("x = 2.638", "x = 4.0"))],
+     "gauge[3].x = 4: must lie in the tank"),
+    (["--scene", scene("sensor_out", good.replace("position = [0.8245, 0.4745, 0.021]", "position = [0.8245, 0.4745, 1.5]"))],
+     "sensor[0].position = [0.8245, 0.4745, 1.5]: must lie inside the tank"),
+    (["--scene", scene("zero_normal", good.replace("normal = [1.0, 0.0, 0.0]", "normal = [0.0, 0.0, 0.0]", 1))],
+     "sensor[0].normal = [0, 0, 0]: must not be zero"),
+    (["--scene", scene("duplicate", good.replace('name = "H3"', 'name = "H2"'))],
+     "gauge[2].name = H2: must be unique"),
+    (["--scene", scene("columns", good.replace('columns = ["H2", "H4", "P1"]', 'columns = ["H2", "H9", "P1"]'))],
+     'measured.columns = "H9": must name a gauge or sensor'),
+    (["--scene", scene("density", good.replace("density = 1000.0", "density = -1000.0"))],
+     "fluid.density = -1000: must be in [1, 1e5]"),
+    (["--scene", scene("dx", good.replace("dx = 0.04", "dx = 0"))],
+     "run.dx = 0: must be a spacing in [0.005, 0.2] m"),
+    (["--scene", scene("layers", good.replace("wall_layers = 2", "wall_layers = 2.5"))],
+     "tank.wall_layers = 2.5: must be an integer in 1..10"),
+    (["--scene", scene("asymmetric", good.replace("min = [0.6635, 0.2985, 0.0]", "min = [0.6635, 0.1, 0.0]")), "--half"],
+     "invalid --half"),
 ]
 failures = 0
 for args, needle in table:
@@ -50,4 +101,6 @@ for args, needle in table:
     else:
         print(f"ok   {' '.join(args)}: {res.stderr.strip().splitlines()[0]}")
 print(f"{len(table)} bad command lines, {failures} failures")
+import shutil
+shutil.rmtree(scenes)
 sys.exit(1 if failures else 0)

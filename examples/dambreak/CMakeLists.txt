@@ -1,7 +1,8 @@
+find_package(tomlplusplus REQUIRED)  # Debian: libtomlplusplus-dev (scene files)
 add_executable(sph-dambreak main.cpp run_predictor_corrector.cpp run_verlet.cpp run_symplectic.cpp)
-target_link_libraries(sph-dambreak PRIVATE sph::sph sph_project_flags)
+target_link_libraries(sph-dambreak PRIVATE sph::sph sph_project_flags tomlplusplus::tomlplusplus)
 target_compile_definitions(sph-dambreak PRIVATE
-  SPH_DAMBREAK_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  SPH_DAMBREAK_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 if(SPH_BUILD_TESTS)
   # Debian's interpreter, which has python3-vtk9, before any other on the PATH.

@@ -1,6 +1,7 @@
 #pragma once
-// The MARIN dam break with a box obstacle (Kleefsman et al. 2005; SPHERIC Test 2): scene,
-// probes, outputs and metrics, shared by every composition the executable can run.
+// A 3D dam break read from a scene file (by default the MARIN dam break with a box obstacle,
+// Kleefsman et al. 2005; SPHERIC Test 2, examples/dambreak/marin.toml): particles, probes,
+// outputs and metrics, shared by every composition the executable can run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +15,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "scene.hpp"
 
 namespace dambreak {
 
@@ -42,7 +45,8 @@ struct Options {
   bool progress = true;
   bool half = false;  // model y in [0, 0.5] with a symmetry plane at y = 0.5
   std::string out = "out/dambreak";
-  std::string measured = SPH_DAMBREAK_DATA "/measured_H2_H4_P1.csv";
+  std::string scene_file = SPH_DAMBREAK_DIR "/marin.toml";
+  Scene scene;                  // read from scene_file
   double checkpoint_every = 0;  // seconds of physical time between checkpoints (0: none)
   std::string resume;           // checkpoint to continue from ("": start at t = 0)
 };
@@ -64,7 +68,8 @@ inline std::string scene_signature(const Options& o) {
          "\nh_over_dx=" + num(o.h_over_dx) + "\ncourant=" + num(o.courant) +
          "\nalpha=" + num(o.alpha) + "\ndensity_band=" + num(o.density_band) +
          "\nmin_distance=" + num(o.min_distance) + "\nsample_every=" + num(o.sample_every) +
-         "\nhalf=" + (o.half ? "1" : "0") + "\n";
+         "\nhalf=" + (o.half ? "1" : "0") + "\nscene_file=" + o.scene_file +
+         "\nscene=" + o.scene.canonical() + "\n";
 }
 
 /// Run settings a resumed run starts from (and its command line may change): t-end, the
@@ -116,6 +121,10 @@ inline void options_from_checkpoint(const std::string& path, Options& o) {
       o.sample_every = std::stod(value);
     else if (key == "half")
       o.half = value == "1";
+    else if (key == "scene_file")
+      o.scene = read_scene(o.scene_file = value);  // run_scene checks it still says the same
+    else if (key == "scene")
+      continue;
     else if (key == "t_end")
       o.t_end = std::stod(value);
     else if (key == "max_steps")
@@ -157,72 +166,64 @@ struct RunResult {
   Metrics metrics;
 };
 
-// ---- geometry (metres; x along the tank, y across, z up) ----
-inline constexpr double tank_length = 3.22, tank_width = 1.0, tank_height = 1.0;
-inline constexpr double water_x0 = 1.992, water_depth = 0.55;
-inline constexpr double box_x0 = 0.6635, box_x1 = 0.8245, box_y0 = 0.2985, box_y1 = 0.7015,
-                        box_z1 = 0.161;
-inline constexpr double gauge_x[4] = {0.496, 0.992, 1.488, 2.638};
-inline constexpr double sensor_y = 0.4745;
-// P1-P4 on the front face x = 0.8245; P5-P8 on the top face z = 0.161.
-inline constexpr double sensor_pos[8][3] = {{0.8245, sensor_y, 0.021}, {0.8245, sensor_y, 0.061},
-                                            {0.8245, sensor_y, 0.101}, {0.8245, sensor_y, 0.141},
-                                            {0.8035, sensor_y, 0.161}, {0.7635, sensor_y, 0.161},
-                                            {0.7235, sensor_y, 0.161}, {0.6835, sensor_y, 0.161}};
-inline constexpr double sensor_normal[8][3] = {{1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0},
-                                               {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
-inline constexpr double g = 9.81;
-inline constexpr double rho0 = 1000;
-
-/// Fluid and boundary particles of the MARIN scene at spacing dx: the tank's floor and walls
-/// (open top) and the box, each two layers of dynamic boundary particles. With half_reach > 0
-/// only the half y < 0.5 is kept: fluid below the symmetry plane, and boundary particles up to
-/// half_reach beyond it, which see the fluid's mirror images.
-inline sph::InitialParticles<S, D> marin_particles(S dx, const sph::Tait<S>& eos,
+/// Fluid and boundary particles of a scene at spacing dx: the tank's floor and walls (open
+/// top) and the obstacles, each wall_layers layers of dynamic boundary particles, and the water
+/// column at its hydrostatic density. With half_reach > 0 only the half y < width/2 is kept:
+/// fluid below the symmetry plane, and boundary particles up to half_reach beyond it, which see
+/// the fluid's mirror images.
+inline sph::InitialParticles<S, D> scene_particles(const Scene& sc, S dx, const sph::Tait<S>& eos,
                                                    S half_reach = 0) {
+  auto vec = [](const Point& p) { return Vector(S(p[0]), S(p[1]), S(p[2])); };
   sph::InitialParticles<S, D> init;
-  const sph::Box<S, D> tank{Vector(0, 0, 0), Vector(S(tank_length), S(tank_width), S(tank_height))};
-  const sph::Box<S, D> water{Vector(S(water_x0), 0, 0),
-                             Vector(S(tank_length), S(tank_width), S(water_depth))};
-  const sph::Box<S, D> box{Vector(S(box_x0), S(box_y0), 0),
-                           Vector(S(box_x1), S(box_y1), S(box_z1))};
+  const sph::Box<S, D> tank{Vector(0, 0, 0), vec(sc.tank)};
+  sph::Box<S, D> water{vec(sc.water_min), vec(sc.water_max)};
+  const S depth = S(sc.water_depth()), g = S(sc.g);
+  if (half_reach > 0) {
+    // The half's fluid lattice is anchored at the plane, rows at y = w/2 - (k + 1/2) dx, so
+    // that a row and its mirror image are dx apart across the plane.
+    const S plane = S(sc.tank[1] / 2);
+    const S rows = std::floor((plane - water.lo[1]) / dx + S(1e-4));
+    water.lo[1] = plane - rows * dx;
+    water.hi[1] = plane;
+  }
   init.fluid = sph::fill_box(water, dx);
   for (const auto& p : init.fluid) {
-    init.fluid_density.push_back(sph::hydrostatic_density(eos, S(g), S(water_depth), p[2]));
+    init.fluid_density.push_back(sph::hydrostatic_density(eos, g, depth, p[2]));
   }
-  init.boundary = sph::tank_walls(tank, dx, 2, true);
-  const auto obstacle = sph::box_obstacle(box, dx, 2, true);
-  init.boundary.insert(init.boundary.end(), obstacle.begin(), obstacle.end());
+  init.boundary = sph::tank_walls(tank, dx, sc.wall_layers, true);
+  for (const auto& o : sc.obstacles) {
+    const auto box =
+        sph::box_obstacle(sph::Box<S, D>{vec(o.min), vec(o.max)}, dx, sc.wall_layers, true);
+    init.boundary.insert(init.boundary.end(), box.begin(), box.end());
+  }
   if (half_reach > 0) {
-    // The half's fluid lattice is anchored at the plane, rows at y = 0.5 - (k + 1/2) dx, so that
-    // a row and its mirror image are dx apart across the plane.
-    const S plane = S(tank_width / 2);
-    const S rows = std::floor(plane / dx);
-    init.fluid = sph::fill_box(sph::Box<S, D>{Vector(S(water_x0), plane - rows * dx, 0),
-                                              Vector(S(tank_length), plane, S(water_depth))},
-                               dx);
+    const S plane = S(sc.tank[1] / 2);
     std::erase_if(init.boundary, [&](const Vector& p) { return p[1] > plane + half_reach; });
-    init.fluid_density.clear();
-    for (const auto& p : init.fluid) {
-      init.fluid_density.push_back(sph::hydrostatic_density(eos, S(g), S(water_depth), p[2]));
-    }
   }
-  // Walls beside the still water start at its hydrostatic density, so the reservoir is at rest.
+  // Walls beside the still water start at its hydrostatic density, so the reservoir is at rest:
+  // the water's box, widened by the wall thickness on each side where it touches the tank.
+  Point lo = sc.water_min, hi = sc.water_max;
+  const double wall = (sc.wall_layers + 1) * double(dx);
+  for (std::size_t k = 0; k < 2; ++k) {
+    if (lo[k] <= 0) lo[k] = -wall;
+    if (hi[k] >= sc.tank[k]) hi[k] = sc.tank[k] + wall;
+  }
   for (const auto& p : init.boundary) {
-    const bool wet = p[0] > S(water_x0) && p[2] < S(water_depth);
-    init.boundary_density.push_back(wet ? sph::hydrostatic_density(eos, S(g), S(water_depth), p[2])
-                                        : S(rho0));
+    const bool wet =
+        p[0] > S(lo[0]) && p[0] < S(hi[0]) && p[1] > S(lo[1]) && p[1] < S(hi[1]) && p[2] < depth;
+    init.boundary_density.push_back(wet ? sph::hydrostatic_density(eos, g, depth, p[2])
+                                        : S(sc.rho0));
   }
   return init;
 }
 
 /// Spacing that gives about `particles` particles in total (fluid + boundary), by bisection.
-inline double dx_for_particles(double particles) {
-  const sph::Tait<S> eos(S(rho0), S(10 * std::sqrt(g * water_depth)));
+inline double dx_for_particles(const Scene& sc, double particles) {
+  const sph::Tait<S> eos(S(sc.rho0), S(sc.sound_speed()));
   double lo = 0.004, hi = 0.2;
   for (int it = 0; it < 30; ++it) {
     const double mid = std::sqrt(lo * hi);
-    const auto init = marin_particles(S(mid), eos);
+    const auto init = scene_particles(sc, S(mid), eos);
     const double n = double(init.fluid.size() + init.boundary.size());
     (n > particles ? lo : hi) = mid;
   }
@@ -234,10 +235,10 @@ inline double dx_for_particles(double particles) {
 /// Water height at (x, y): the integral along the vertical line of the kernel-interpolated
 /// fluid fraction phi(z) = sum_fluid b (m_b/rho_b) W(x - x_b), from one support radius below
 /// the floor (where the smoothed fraction of the fluid next to the floor leaks) to the top of
-/// the tank, by the trapezoidal rule in steps of dx/4. It is the depth of water in the column,
-/// exact for a flat layer up to the particle discretisation, and 0 on a dry floor.
+/// the tank (z_top), by the trapezoidal rule in steps of dx/4. It is the depth of water in the
+/// column, exact for a flat layer up to the particle discretisation, and 0 on a dry floor.
 template <class Solver>
-double water_height(const Solver& s, double x, double y) {
+double water_height(const Solver& s, double x, double y, double z_top) {
   const auto& kernel = s.components().kernel;
   const double dz = double(s.parameters().dx) / 4;
   auto fraction = [&](double z) {
@@ -248,7 +249,7 @@ double water_height(const Solver& s, double x, double y) {
     return sum;
   };
   const double z0 = -double(s.radius());
-  const int n = int(std::ceil((tank_height - z0) / dz));
+  const int n = int(std::ceil((z_top - z0) / dz));
   double height = 0;
   for (int k = 0; k <= n; ++k) {
     const double weight = (k == 0 || k == n) ? 0.5 : 1.0;
@@ -262,12 +263,12 @@ double water_height(const Solver& s, double x, double y) {
 /// along the wall's normal (the closest point where the fluid's kernel support is not cut by
 /// the wall); 0 where the point is dry (sum of fluid volumes x W below 0.1).
 template <class Solver>
-double sensor_pressure(const Solver& s, int k) {
+double sensor_pressure(const Solver& s, const Sensor& sensor) {
   const auto& kernel = s.components().kernel;
   const double off = double(s.parameters().h);
-  const Vector p(S(sensor_pos[k][0] + off * sensor_normal[k][0]),
-                 S(sensor_pos[k][1] + off * sensor_normal[k][1]),
-                 S(sensor_pos[k][2] + off * sensor_normal[k][2]));
+  const Vector p(S(sensor.position[0] + off * sensor.normal[0]),
+                 S(sensor.position[1] + off * sensor.normal[1]),
+                 S(sensor.position[2] + off * sensor.normal[2]));
   double num = 0, den = 0;
   s.for_each_near(p, [&](std::size_t j, const Vector&, S r2) {
     if (!s.is_fluid(j)) return;
@@ -285,23 +286,28 @@ struct Series {
   std::vector<std::vector<double>> columns;
 };
 
-inline Series read_measured(const std::string& path) {
+/// Measured series: a CSV whose first column is t [s] and whose next columns are the probes
+/// the scene's [measured] columns name, in that order; lines starting with '#' or a letter
+/// (a header) are skipped.
+inline Series read_measured(const std::string& path, std::size_t columns) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read measured data " + path);
   Series s;
-  s.columns.resize(3);
+  s.columns.resize(columns);
   std::string line;
   while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    if (line.empty() || line[0] == '#' || std::isalpha(static_cast<unsigned char>(line[0])))
+      continue;
     std::replace(line.begin(), line.end(), ',', ' ');
     std::istringstream is(line);
-    double t, h2, h4, p1;
-    if (is >> t >> h2 >> h4 >> p1) {
-      s.t.push_back(t);
-      s.columns[0].push_back(h2);
-      s.columns[1].push_back(h4);
-      s.columns[2].push_back(p1);
-    }
+    double t;
+    std::vector<double> row(columns);
+    if (!(is >> t)) continue;
+    bool complete = true;
+    for (auto& v : row) complete = complete && bool(is >> v);
+    if (!complete) continue;
+    s.t.push_back(t);
+    for (std::size_t k = 0; k < columns; ++k) s.columns[k].push_back(row[k]);
   }
   return s;
 }
@@ -325,11 +331,25 @@ inline double first_time_above(const std::vector<double>& t, const std::vector<d
   return NAN;
 }
 
-/// Metrics over [0, t_end] (t_end: the time the run reached); the simulated series is interpolated
-/// at the measured instants, with no time shift (t = 0 is the door release in both).
+/// Metrics over [0, t_end] (t_end: the time the run reached); the simulated series is
+/// interpolated at the measured instants, with no time shift (t = 0 is the door release in
+/// both). They need gauges named H2 and H4 and a sensor named P1 with measured columns (the
+/// MARIN scene); any that is missing stays NaN (null in run.json).
 inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const Series& meas,
-                               double t_end) {
+                               double t_end, const Scene& sc) {
   Metrics m;
+  auto index_of = [](const auto& probes, const std::string& name) {
+    for (std::size_t k = 0; k < probes.size(); ++k) {
+      if (probes[k].name == name) return int(k);
+    }
+    return -1;
+  };
+  auto measured_column = [&](const std::string& name) {
+    for (std::size_t k = 0; k < sc.measured_columns.size(); ++k) {
+      if (sc.measured_columns[k] == name && k < meas.columns.size()) return int(k);
+    }
+    return -1;
+  };
   auto nrmse = [&](int sim_col, int meas_col) {
     double sum = 0;
     long n = 0;
@@ -339,14 +359,19 @@ inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const S
       sum += d * d;
       ++n;
     }
-    return n ? std::sqrt(sum / double(n)) / water_depth : NAN;
+    return n ? std::sqrt(sum / double(n)) / sc.water_depth() : NAN;
   };
+  const int h2 = index_of(sc.gauges, "H2"), h4 = index_of(sc.gauges, "H4");
+  const int p1 = index_of(sc.sensors, "P1");
+  const int mh2 = measured_column("H2"), mh4 = measured_column("H4"), mp1 = measured_column("P1");
   if (!sim_h.t.empty()) {
-    m.nrmse_h2 = nrmse(1, 0);
-    m.nrmse_h4 = nrmse(3, 1);
-    m.h2_arrival = first_time_above(sim_h.t, sim_h.columns[1], 0.02, t_end);
+    if (h2 >= 0 && mh2 >= 0) m.nrmse_h2 = nrmse(h2, mh2);
+    if (h4 >= 0 && mh4 >= 0) m.nrmse_h4 = nrmse(h4, mh4);
+    if (h2 >= 0)
+      m.h2_arrival = first_time_above(sim_h.t, sim_h.columns[std::size_t(h2)], 0.02, t_end);
   }
-  m.measured_h2_arrival = first_time_above(meas.t, meas.columns[0], 0.02, t_end);
+  if (mh2 >= 0)
+    m.measured_h2_arrival = first_time_above(meas.t, meas.columns[std::size_t(mh2)], 0.02, t_end);
   auto peak = [&](const std::vector<double>& t, const std::vector<double>& v, double& value,
                   double& when) {
     for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
@@ -356,12 +381,14 @@ inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const S
       }
     }
   };
-  if (!sim_p.t.empty()) {
-    peak(sim_p.t, sim_p.columns[0], m.p1_peak, m.p1_peak_time);
-    m.p1_arrival = first_time_above(sim_p.t, sim_p.columns[0], 1000, t_end);
+  if (!sim_p.t.empty() && p1 >= 0) {
+    peak(sim_p.t, sim_p.columns[std::size_t(p1)], m.p1_peak, m.p1_peak_time);
+    m.p1_arrival = first_time_above(sim_p.t, sim_p.columns[std::size_t(p1)], 1000, t_end);
   }
-  peak(meas.t, meas.columns[2], m.measured_p1_peak, m.measured_p1_peak_time);
-  m.measured_p1_arrival = first_time_above(meas.t, meas.columns[2], 1000, t_end);
+  if (mp1 >= 0) {
+    peak(meas.t, meas.columns[std::size_t(mp1)], m.measured_p1_peak, m.measured_p1_peak_time);
+    m.measured_p1_arrival = first_time_above(meas.t, meas.columns[std::size_t(mp1)], 1000, t_end);
+  }
   return m;
 }
 
@@ -438,27 +465,28 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   namespace fs = std::filesystem;
   fs::create_directories(o.out);
   const S dx = S(o.dx), h = S(o.h_over_dx * o.dx);
-  const S c0 = S(10 * std::sqrt(g * water_depth));
-  const sph::Tait<S> eos(S(rho0), c0);
+  const Scene& sc = o.scene;
+  const S c0 = S(sc.sound_speed());
+  const sph::Tait<S> eos(S(sc.rho0), c0);
   // Support radius 2h plus the solver's default skin, h max(0.1, 0.6 courant).
   const S reach = h * (S(2) + std::max(S(0.1), S(0.6) * S(o.courant)));
-  const auto init = marin_particles(dx, eos, o.half ? reach : S(0));
+  const auto init = scene_particles(sc, dx, eos, o.half ? reach : S(0));
   sph::SolverParameters<S, D> par;
   par.dx = dx;
   par.h = h;
-  par.rho0 = S(rho0);
+  par.rho0 = S(sc.rho0);
   par.c0 = c0;
-  par.gravity = Vector(0, 0, S(-g));
+  par.gravity = Vector(0, 0, S(-sc.g));
   par.courant = S(o.courant);
   par.monitor.min_distance_fraction = o.min_distance;
   par.monitor.density_band = o.density_band;
   const S margin = S(4) * h;
   par.domain.lo = Vector(-margin, -margin, -margin);
-  par.domain.hi = Vector(S(tank_length) + margin, S(tank_width) + margin, S(1.6));
+  par.domain.hi = Vector(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
   if (o.half) {
-    par.domain.hi[1] = S(tank_width / 2) + margin;
+    par.domain.hi[1] = S(sc.tank[1] / 2) + margin;
     par.symmetry_axis = 1;
-    par.symmetry_position = S(tank_width / 2);
+    par.symmetry_position = S(sc.tank[1] / 2);
   }
   Solver solver(make_components(h, dx, c0, eos), par, init);
 
@@ -474,8 +502,21 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   const fs::path pressure_path = fs::path(o.out) / "pressure.csv";
   const fs::path checkpoint_path = fs::path(o.out) / checkpoint_name;
   Series sim_h, sim_p;
-  sim_h.columns.resize(4);
-  sim_p.columns.resize(8);
+  sim_h.columns.resize(sc.gauges.size());
+  sim_p.columns.resize(sc.sensors.size());
+  // In the half model a probe beyond the plane reads its mirror image (the flow is symmetric).
+  std::vector<Gauge> gauge_probes = sc.gauges;
+  std::vector<Sensor> sensor_probes = sc.sensors;
+  if (o.half) {
+    const double plane = sc.tank[1] / 2;
+    for (auto& gg : gauge_probes) gg.y = std::min(gg.y, 2 * plane - gg.y);
+    for (auto& sn : sensor_probes) {
+      if (sn.position[1] > plane) {
+        sn.position[1] = 2 * plane - sn.position[1];
+        sn.normal[1] = -sn.normal[1];
+      }
+    }
+  }
   std::vector<std::pair<double, std::string>> pvd_entries;
   double next_sample = 0, next_vtk = 0, next_checkpoint = o.checkpoint_every;
   double earlier_wall = 0;  // wall time of the runs before the checkpoint resumed
@@ -485,8 +526,12 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   if (o.resume.empty()) {
     gauges.open(gauges_path);
     pressure.open(pressure_path);
-    gauges << "t,H1,H2,H3,H4\n";
-    pressure << "t,P1,P2,P3,P4,P5,P6,P7,P8\n";
+    gauges << 't';
+    for (const auto& gg : sc.gauges) gauges << ',' << gg.name;
+    gauges << '\n';
+    pressure << 't';
+    for (const auto& sn : sc.sensors) pressure << ',' << sn.name;
+    pressure << '\n';
   } else {
     // Everything is read and checked before any output is touched.
     const std::string payload = sph::read_checkpoint_file(o.resume);
@@ -535,16 +580,16 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     const double t = s.time();
     gauges << t;
     sim_h.t.push_back(t);
-    for (int k = 0; k < 4; ++k) {
-      const double hgt = water_height(s, gauge_x[k], 0.5);
+    for (std::size_t k = 0; k < gauge_probes.size(); ++k) {
+      const double hgt = water_height(s, gauge_probes[k].x, gauge_probes[k].y, sc.tank[2]);
       gauges << ',' << hgt;
       sim_h.columns[std::size_t(k)].push_back(hgt);
     }
     gauges << '\n';
     pressure << t;
     sim_p.t.push_back(t);
-    for (int k = 0; k < 8; ++k) {
-      const double pk = sensor_pressure(s, k);
+    for (std::size_t k = 0; k < sensor_probes.size(); ++k) {
+      const double pk = sensor_pressure(s, sensor_probes[k]);
       pressure << ',' << pk;
       sim_p.columns[std::size_t(k)].push_back(pk);
     }
@@ -647,8 +692,11 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     save_checkpoint(solver);
   } else {
     if (!fail && o.checkpoint_every > 0) save_checkpoint(solver);
-    sample(solver);
-    if (o.vtk_every > 0) write_vtk(solver);
+    // The final state, unless the last step's observation already recorded it.
+    if (sim_h.t.empty() || sim_h.t.back() < solver.time()) sample(solver);
+    if (o.vtk_every > 0 && (pvd.entries().empty() || pvd.entries().back().first < solver.time())) {
+      write_vtk(solver);
+    }
   }
   if (o.progress) std::fprintf(stderr, "\n");
   r.wall_seconds =
@@ -675,8 +723,10 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   pressure.flush();
   try {
     // An unstable run is compared only over the time it reached.
-    r.metrics = compute_metrics(sim_h, sim_p, read_measured(o.measured),
-                                std::min(o.t_end, r.simulated_time));
+    const Series measured = sc.measured_file.empty()
+                                ? Series{}
+                                : read_measured(sc.measured_file, sc.measured_columns.size());
+    r.metrics = compute_metrics(sim_h, sim_p, measured, std::min(o.t_end, r.simulated_time), sc);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warning: %s; metrics not computed\n", e.what());
   }
@@ -701,14 +751,14 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
         return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
           V visc = [&] {
             if constexpr (V::uses_sps) {
-              return V(S(1e-6), h, dx);
+              return V(S(o.scene.nu), h, dx);
             } else {
               return V(S(o.alpha), h, c0);
             }
           }();
           F filter = [&] {
             if constexpr (F::diffuses) {
-              return F(S(0.1), h, c0, S(rho0), S(g));
+              return F(S(0.1), h, c0, S(o.scene.rho0), S(o.scene.g));
             } else if constexpr (F::reinitialises) {
               return F(30);
             } else {
@@ -720,7 +770,7 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
                                                  visc,
                                                  filter,
                                                  integrator,
-                                                 sph::DynamicBoundary<S>(S(rho0)),
+                                                 sph::DynamicBoundary<S>(S(o.scene.rho0)),
                                                  sph::Xsph<S>(S(0.5))};
         });
       };

@@ -49,7 +49,11 @@ Options (default in brackets):
   --threads N         OpenMP threads, >= 1                       [all cores]
   --vtk-every S       seconds between particle snapshots; 0 = none [0]
   --sample-every S    seconds between gauge samples, in (0, 0.01] [0.002]
-  --measured FILE     measured H2, H4, P1 (CSV)                  [bundled]
+  --scene FILE        scene file (TOML): tank, water, obstacles, gauges, sensors,
+                      fluid, dx, t-end, output rates; options given here override
+                      its [run] values                            [examples/dambreak/marin.toml]
+  --measured FILE     measured series (CSV t,<the scene's measured columns>)
+                                                                  [the scene's]
   --checkpoint-every S  seconds of physical time between checkpoints (OUT/checkpoint.sphc,
                       replaced atomically; also one at the end); 0 = none [0]
   --resume FILE       continue the run a checkpoint holds, bit for bit; its scene and
@@ -269,9 +273,9 @@ extern "C" void request_stop(int signal) {
 
 /// Options that define the scene or the composition: fixed by a checkpoint on --resume.
 const std::set<std::string> scene_options{
-    "--case", "--integrator",   "--filter",       "--viscosity",   "--kernel",
-    "--dx",   "--particles",    "--h-over-dx",    "--courant",     "--alpha",
-    "--half", "--density-band", "--min-distance", "--sample-every"};
+    "--scene",  "--measured",     "--case",         "--integrator",  "--filter",  "--viscosity",
+    "--kernel", "--dx",           "--particles",    "--h-over-dx",   "--courant", "--alpha",
+    "--half",   "--density-band", "--min-distance", "--sample-every"};
 
 }  // namespace
 
@@ -309,15 +313,25 @@ int main(int argc, char** argv) {
   };
   bool out_given = false;
   for (std::size_t j = k; j + 1 < args.size(); ++j) {
+    if (args[j] == "--scene") o.scene_file = args[j + 1];
     if (args[j] != "--resume") continue;
     if (is_study || is_stability) bad("--resume", args[j + 1], "resumes single runs only");
     o.resume = args[j + 1];
-    try {
+  }
+  try {
+    if (!o.resume.empty()) {
       dambreak::options_from_checkpoint(o.resume, o);
-    } catch (const std::exception& e) {
-      std::cerr << e.what() << "\n";
-      return 2;
+    } else {
+      // The scene's [run] values are the defaults; options on the command line override them.
+      o.scene = dambreak::read_scene(o.scene_file);
+      o.dx = o.scene.dx;
+      if (!is_study && !is_stability) o.t_end = o.scene.t_end;
+      o.sample_every = o.scene.sample_every;
+      o.vtk_every = o.scene.vtk_every;
     }
+  } catch (const std::exception& e) {
+    std::cerr << "sph-dambreak: " << e.what() << "\n";
+    return 2;
   }
   for (; k < args.size(); ++k) {
     const std::string& a = args[k];
@@ -350,7 +364,7 @@ int main(int argc, char** argv) {
       o.dx = number(a, value(a), 0.005, 0.2, false, "must be a number of metres in [0.005, 0.2]");
     } else if (a == "--particles") {
       o.dx = dambreak::dx_for_particles(
-          number(a, value(a), 1000, 5e7, false, "must be a number in [1000, 5e7]"));
+          o.scene, number(a, value(a), 1000, 5e7, false, "must be a number in [1000, 5e7]"));
     } else if (a == "--h-over-dx") {
       o.h_over_dx = number(a, value(a), 1, 3, false, "must be a number in [1, 3]");
     } else if (a == "--t-end") {
@@ -375,10 +389,12 @@ int main(int argc, char** argv) {
     } else if (a == "--sample-every") {
       o.sample_every =
           number(a, value(a), 0, 0.01, true, "must be a number of seconds in (0, 0.01]");
+    } else if (a == "--scene") {
+      value(a);
     } else if (a == "--measured") {
-      o.measured = value(a);
-      if (!std::ifstream(o.measured))
-        bad(a, o.measured, "cannot read measured data (CSV t,H2,H4,P1)");
+      const std::string file = value(a);
+      if (!std::ifstream(file)) bad(a, file, "cannot read measured data (CSV t,<probes>)");
+      o.scene.measured_file = std::filesystem::absolute(file).string();
     } else if (a == "--half") {
       o.half = true;
     } else if (a == "--checkpoint-every") {
@@ -417,6 +433,10 @@ int main(int argc, char** argv) {
 #else
   o.threads = 1;
 #endif
+  if (o.half && !o.scene.symmetric_about_mid_width()) {
+    bad("--half", o.scene_file,
+        "needs a scene symmetric about y = tank width / 2 (water and obstacles mirrored)");
+  }
   if (!o.resume.empty() && !out_given) {
     o.out = std::filesystem::path(o.resume).parent_path().string();
     if (o.out.empty()) o.out = ".";

@@ -1,4 +1,7 @@
 #pragma once
+/// \file
+/// The IntegrableSystem, Integrator and CheckpointableIntegrator concepts.
+///
 /// Time integrators advance a system of particles d v/dt = F, d rho/dt = D, d r/dt = V (the
 /// seed paper's Eq. 14). They see the system only through IntegrableSystem, so the same
 /// integrator advances an SPH particle set or a test ODE.

@@ -1,7 +1,6 @@
 #pragma once
-/// Predictor-corrector (Monaghan 1989), the seed paper's Eqs. (15)-(17): predict to
-/// n+1/2 with the rates at n, correct the half step with the rates at n+1/2, then
-/// q^{n+1} = 2 q^{n+1/2} - q^n. Second order; two rate evaluations per step.
+/// \file
+/// The predictor-corrector integrator of Monaghan (1989).
 #include <array>
 #include <concepts>
 #include <cstdint>
@@ -11,12 +10,17 @@
 
 namespace sph {
 
+/// Predictor-corrector (Monaghan 1989), the seed paper's Eqs. (15)-(17): predict to
+/// n+1/2 with the rates at n, correct the half step with the rates at n+1/2, then
+/// q^{n+1} = 2 q^{n+1/2} - q^n. Second order; two rate evaluations per step.
 template <std::floating_point S, int D>
 class PredictorCorrector {
  public:
-  static constexpr int evaluations_per_step = 2;
-  static constexpr const char* name = "predictor-corrector";
+  static constexpr int evaluations_per_step = 2;  ///< Rate evaluations per step.
+  static constexpr const char* name = "predictor-corrector";  ///< Name stored in checkpoints.
 
+  /// Advances sys by one step of dt = sys.time_step() (from the rates at the start of the
+  /// step); returns dt.
   template <IntegrableSystem Sys>
   S step(Sys& sys) {
     sys.evaluate_rates();
@@ -60,9 +64,12 @@ class PredictorCorrector {
   /// The saved state at n is dead between steps: nothing to reorder, nothing to checkpoint
   /// but the scheme's name.
   void reorder(std::span<const std::uint32_t>) {}
+  /// Writes the scheme's name.
   void save_state(StateWriter& w) const { w.text(name); }
+  /// Reads the scheme's name; throws checkpoint_error if it is another scheme's.
   void load_state(StateReader& r) { r.expect_text(name, "integrator"); }
 
+  /// Bytes held by the saved state (x^n, v^n, rho^n).
   std::size_t storage_bytes() const {
     std::size_t bytes = rho0_.capacity() * sizeof(S);
     for (const auto& c : x0_) bytes += c.capacity() * sizeof(S);

@@ -1,11 +1,6 @@
 #pragma once
-/// Symplectic position-Verlet (Leimkuhler, Reich & Skeel 1996), the seed paper's
-/// Eqs. (20)-(21), in the form of SPHysics/DualSPHysics: half drift r^{n+1/2} = r^n + dt/2 V^n,
-/// v^{n+1/2} = v^n + dt/2 F^n, rho^{n+1/2} = rho^n + dt/2 D^n; with the rates at n+1/2,
-/// v^{n+1} = v^n + dt F^{n+1/2}, r^{n+1} = r^{n+1/2} + dt/2 (v^{n+1} + V^{n+1/2} - v^{n+1/2}),
-/// and the density updated at the end of the step by
-/// rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -dt D^{n+1/2} / rho^{n+1/2} (Monaghan 2005).
-/// Time-reversible without dissipation; two rate evaluations per step.
+/// \file
+/// The symplectic position-Verlet integrator (Leimkuhler, Reich & Skeel 1996).
 #include <array>
 #include <concepts>
 #include <cstdint>
@@ -15,12 +10,21 @@
 
 namespace sph {
 
+/// Symplectic position-Verlet (Leimkuhler, Reich & Skeel 1996), the seed paper's
+/// Eqs. (20)-(21), in the form of SPHysics/DualSPHysics: half drift r^{n+1/2} = r^n + dt/2 V^n,
+/// v^{n+1/2} = v^n + dt/2 F^n, rho^{n+1/2} = rho^n + dt/2 D^n; with the rates at n+1/2,
+/// v^{n+1} = v^n + dt F^{n+1/2}, r^{n+1} = r^{n+1/2} + dt/2 (v^{n+1} + V^{n+1/2} - v^{n+1/2}),
+/// and the density updated at the end of the step by
+/// rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -dt D^{n+1/2} / rho^{n+1/2} (Monaghan 2005).
+/// Time-reversible without dissipation; two rate evaluations per step.
 template <std::floating_point S, int D>
 class Symplectic {
  public:
-  static constexpr int evaluations_per_step = 2;
-  static constexpr const char* name = "symplectic";
+  static constexpr int evaluations_per_step = 2;  ///< Rate evaluations per step.
+  static constexpr const char* name = "symplectic";  ///< Name stored in checkpoints.
 
+  /// Advances sys by one step of dt = sys.time_step() (from the rates at the start of the
+  /// step); returns dt.
   template <IntegrableSystem Sys>
   S step(Sys& sys) {
     sys.evaluate_rates();
@@ -63,9 +67,12 @@ class Symplectic {
   /// The saved state at n is dead between steps: nothing to reorder, nothing to checkpoint
   /// but the scheme's name.
   void reorder(std::span<const std::uint32_t>) {}
+  /// Writes the scheme's name.
   void save_state(StateWriter& w) const { w.text(name); }
+  /// Reads the scheme's name; throws checkpoint_error if it is another scheme's.
   void load_state(StateReader& r) { r.expect_text(name, "integrator"); }
 
+  /// Bytes held by the saved state (v^n, rho^n).
   std::size_t storage_bytes() const {
     std::size_t bytes = rho0_.capacity() * sizeof(S);
     for (const auto& c : v0_) bytes += c.capacity() * sizeof(S);

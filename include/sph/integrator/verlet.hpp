@@ -1,9 +1,6 @@
 #pragma once
-/// Verlet scheme (Verlet 1967) as in SPHysics, the seed paper's Eqs. (18)-(19):
-/// v^{n+1} = v^{n-1} + 2 dt F^n, rho^{n+1} = rho^{n-1} + 2 dt D^n,
-/// r^{n+1} = r^n + dt V^n + dt^2 F^n / 2; every M steps (and on the first) the first-order
-/// step v^{n+1} = v^n + dt F^n, rho^{n+1} = rho^n + dt D^n re-couples the two leapfrog chains.
-/// One rate evaluation per step; keeps v^{n-1} and rho^{n-1}.
+/// \file
+/// The Verlet integrator (Verlet 1967) as in SPHysics.
 #include <array>
 #include <concepts>
 #include <cstdint>
@@ -15,12 +12,18 @@
 
 namespace sph {
 
+/// Verlet scheme (Verlet 1967) as in SPHysics, the seed paper's Eqs. (18)-(19):
+/// v^{n+1} = v^{n-1} + 2 dt F^n, rho^{n+1} = rho^{n-1} + 2 dt D^n,
+/// r^{n+1} = r^n + dt V^n + dt^2 F^n / 2; every M steps (and on the first) the first-order
+/// step v^{n+1} = v^n + dt F^n, rho^{n+1} = rho^n + dt D^n re-couples the two leapfrog chains.
+/// One rate evaluation per step; keeps v^{n-1} and rho^{n-1}.
 template <std::floating_point S, int D>
 class Verlet {
  public:
-  static constexpr int evaluations_per_step = 1;
-  static constexpr const char* name = "verlet";
+  static constexpr int evaluations_per_step = 1;  ///< Rate evaluations per step.
+  static constexpr const char* name = "verlet";  ///< Name stored in checkpoints.
 
+  /// M = 40.
   Verlet() = default;
 
   /// every_m: period of the first-order step (M = 40 in SPHysics and the seed paper).
@@ -28,8 +31,10 @@ class Verlet {
     detail::require(every_m >= 1, "verlet every_m", every_m, "must be >= 1");
   }
 
+  /// M, the period of the first-order step.
   int every_m() const { return every_m_; }
 
+  /// Advances sys by one step of dt = sys.time_step(); returns dt.
   template <IntegrableSystem Sys>
   S step(Sys& sys) {
     sys.evaluate_rates();
@@ -78,6 +83,7 @@ class Verlet {
     w.values(rho_prev_);
   }
 
+  /// Reads what save_state wrote; throws checkpoint_error if the scheme or M differs.
   void load_state(StateReader& r) {
     r.expect_text(name, "integrator");
     const int m = r.value<int>("verlet every_m");
@@ -91,6 +97,7 @@ class Verlet {
     rho_prev_ = r.values_up_to<S>(std::size_t(-1), "verlet rho^{n-1}");
   }
 
+  /// Bytes held by v^{n-1} and rho^{n-1}.
   std::size_t storage_bytes() const {
     std::size_t bytes = rho_prev_.capacity() * sizeof(S);
     for (const auto& c : v_prev_) bytes += c.capacity() * sizeof(S);

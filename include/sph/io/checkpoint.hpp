@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Checkpoint files: a versioned binary container with a checksum, written atomically.
 ///
 /// Layout (little-endian, as the machine writes it):
@@ -61,6 +62,7 @@ void append_raw(std::string& out, const T& value) {
 /// Serialises values into a checkpoint payload.
 class StateWriter {
  public:
+  /// A single value, as its raw bytes.
   template <class T>
   requires std::is_trivially_copyable_v<T>
   void value(const T& v) { detail::append_raw(bytes_, v); }
@@ -73,16 +75,19 @@ class StateWriter {
     bytes_.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
   }
 
+  /// An array: its length, then its elements.
   template <class T>
   void values(const std::vector<T>& v) {
     values(std::span<const T>(v));
   }
 
+  /// A string: its length, then its characters.
   void text(std::string_view s) {
     value(std::uint64_t(s.size()));
     bytes_.append(s.data(), s.size());
   }
 
+  /// The payload written so far.
   const std::string& bytes() const { return bytes_; }
 
  private:
@@ -92,8 +97,11 @@ class StateWriter {
 /// Reads a payload back in the order it was written; every read is bounds-checked.
 class StateReader {
  public:
+  /// Reads payload, which must outlive the reader.
   explicit StateReader(std::string_view payload) : bytes_(payload) {}
 
+  /// A single value written by StateWriter::value; what names it in the error if the payload
+  /// ends first.
   template <class T>
   requires std::is_trivially_copyable_v<T> T value(std::string_view what) {
     need(sizeof(T), what);
@@ -134,6 +142,7 @@ class StateReader {
     return out;
   }
 
+  /// A string written by StateWriter::text.
   std::string text(std::string_view what) {
     const auto n = value<std::uint64_t>(what);
     need(n, what);
@@ -151,6 +160,7 @@ class StateReader {
     }
   }
 
+  /// True when every byte of the payload has been read.
   bool at_end() const { return pos_ == bytes_.size(); }
 
  private:

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// Particle output for ParaView: one VTK XML UnstructuredGrid (.vtu) file per snapshot, with
 /// raw appended binary data, and a .pvd collection that indexes the snapshots by time.
 #include <cstdint>
@@ -13,9 +14,9 @@ namespace sph {
 
 /// A named point field: `components` values per particle (1 scalar, 3 vector), float32.
 struct VtkField {
-  std::string name;
-  int components = 1;
-  std::vector<float> values;
+  std::string name;           ///< field name shown in ParaView
+  int components = 1;         ///< values per particle
+  std::vector<float> values;  ///< components x particle count values, particle by particle
 };
 
 /// Writes particles (positions as 3 components per particle) and fields to path.
@@ -69,14 +70,18 @@ inline void write_vtu(const std::filesystem::path& path, const std::vector<float
 /// point leaves a collection of the snapshots written so far.
 class PvdWriter {
  public:
+  /// A new, empty collection at path (written at the first add()).
   explicit PvdWriter(std::filesystem::path path) : path_(std::move(path)) {}
 
   /// Continues a collection whose first entries (time, file) were written before.
   PvdWriter(std::filesystem::path path, std::vector<std::pair<double, std::string>> entries)
       : path_(std::move(path)), entries_(std::move(entries)) {}
 
+  /// The (time, file) entries so far.
   const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
 
+  /// Adds the snapshot file at time and rewrites the collection (ParaView resolves a relative
+  /// file name from the folder of the .pvd).
   void add(double time, const std::string& file) {
     entries_.emplace_back(time, file);
     std::ofstream out(path_);

@@ -1,4 +1,5 @@
 #pragma once
+/// \file
 /// The weakly compressible SPH solver (Monaghan 1994; SPHysics, Gomez-Gesteira et al. 2012):
 /// continuity (Eq. 6), momentum with pressure, viscosity and gravity (Eqs. 8-13), the Tait
 /// equation of state, dynamic boundary particles, and a variable time step (Monaghan & Kos
@@ -64,42 +65,49 @@ constexpr std::pair<int, int> symmetric_index(int k) {
 template <class KernelT, class EosT, class ViscosityT, class DensityT, class IntegratorT,
           class BoundaryT, class TransportT = NoXsph>
 struct Components {
-  KernelT kernel;
-  EosT eos;
-  ViscosityT viscosity;
-  DensityT density;
-  IntegratorT integrator;
-  BoundaryT boundary;
-  TransportT transport{};
+  KernelT kernel;          ///< smoothing kernel (sph::Kernel)
+  EosT eos;                ///< equation of state (sph::EquationOfState)
+  ViscosityT viscosity;    ///< viscosity (sph::Viscosity)
+  DensityT density;        ///< density treatment (sph::DensityTreatment)
+  IntegratorT integrator;  ///< time integrator (sph::Integrator)
+  BoundaryT boundary;      ///< boundary treatment (sph::BoundaryTreatment)
+  TransportT transport{};  ///< transport-velocity correction (sph::TransportCorrection)
 };
 
 /// Counters of what the solver did.
 struct SolverCounters {
-  long steps = 0;
-  long evaluations = 0;
-  long filter_applications = 0;
+  long steps = 0;                    ///< steps taken
+  long evaluations = 0;              ///< calls of evaluate_rates()
+  long filter_applications = 0;      ///< density re-initialisations (Shepard or MLS)
   long mls_fallbacks = 0;            ///< particles where MLS fell back to Shepard
   double interactions = 0;           ///< candidate pairs within R visited by fluid particles
   double closest_approach = 1e30;    ///< smallest pair distance seen at a rate evaluation, / dx
   double closest_approach_time = 0;  ///< when it was seen [s]
 };
 
+/// A weakly compressible SPH solver in D = 2 or 3 dimensions with scalar type S, composed of
+/// the given components. It owns the particles (boundary first, then fluid) and is itself the
+/// IntegrableSystem its integrator advances; step() or run_until() advance it.
 template <std::floating_point S, int D, Kernel KernelT, EquationOfState EosT, Viscosity ViscosityT,
           DensityTreatment DensityT, class IntegratorT, BoundaryTreatment BoundaryT,
           TransportCorrection TransportT = NoXsph>
 requires(D == 2 || D == 3) &&
     (KernelT::dimension == D) && std::same_as<typename KernelT::scalar_type, S> class Solver {
  public:
-  using scalar_type = S;
-  static constexpr int dimension = D;
-  using Vector = Vec<S, D>;
+  using scalar_type = S;               ///< Scalar type of the particle state.
+  static constexpr int dimension = D;  ///< Spatial dimension.
+  using Vector = Vec<S, D>;            ///< A position, velocity or acceleration.
+  /// The components, passed by value to the constructor.
   using ComponentsType =
       Components<KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT, TransportT>;
-  static constexpr bool uses_sps = ViscosityT::uses_sps;
-  static constexpr bool uses_xsph = TransportT::enabled;
-  static constexpr bool uses_diffusion = DensityT::diffuses;
-  static constexpr int tau_size = detail::symmetric_size<D>;
+  static constexpr bool uses_sps = ViscosityT::uses_sps;  ///< SPS stress pass and arrays.
+  static constexpr bool uses_xsph = TransportT::enabled;  ///< XSPH drift velocity and arrays.
+  static constexpr bool uses_diffusion =
+      DensityT::diffuses;  ///< Density diffusion in the pair loop.
+  static constexpr int tau_size = detail::symmetric_size<D>;  ///< Independent components of tau.
 
+  /// Validates params and init (throws sph::invalid_argument naming the parameter), stores the
+  /// particles (boundary first, then fluid) and sorts them by cell.
   Solver(ComponentsType components, const SolverParameters<S, D>& params,
          const InitialParticles<S, D>& init)
       : c_(std::move(components)), p_(params) {
@@ -128,13 +136,21 @@ requires(D == 2 || D == 3) &&
   }
 
   // ---- what the integrator sees (IntegrableSystem) ----
+  /// [begin, end) of the particles that move: the fluid.
   std::pair<std::size_t, std::size_t> moving() const { return {nb_, nb_ + nf_}; }
+  /// [begin, end) of the particles whose density evolves: the fluid, and the boundary
+  /// particles before it when the boundary treatment evolves density.
   std::pair<std::size_t, std::size_t> evolving() const {
     return {BoundaryT::evolves_density ? 0 : nb_, nb_ + nf_};
   }
+  /// Component d of every particle's position.
   S* x(int d) { return x_[std::size_t(d)].data(); }
+  /// Component d of every particle's velocity.
   S* v(int d) { return v_[std::size_t(d)].data(); }
+  /// Component d of every particle's acceleration, from the last evaluate_rates().
   S* a(int d) { return a_[std::size_t(d)].data(); }
+  /// Component d of the velocity that moves the particles: the XSPH velocity, or v(d) itself
+  /// without XSPH.
   S* drift(int d) {
     if constexpr (uses_xsph) {
       return drift_[std::size_t(d)].data();
@@ -142,7 +158,9 @@ requires(D == 2 || D == 3) &&
       return v_[std::size_t(d)].data();
     }
   }
+  /// Every particle's density.
   S* rho() { return rho_.data(); }
+  /// Every particle's density rate, from the last evaluate_rates().
   S* drho() { return drho_.data(); }
 
   /// d rho/dt, dv/dt and V for every particle at the current state.
@@ -156,7 +174,8 @@ requires(D == 2 || D == 3) &&
   }
 
   /// dt = C min(dt_f, dt_cv) (Monaghan & Kos 1999), and 0.125 h^2 / nu with laminar viscosity.
-  /// Also dt <= 0.45 skin / |v|max: no pair closes in by more than 0.9 skin within a step, so
+  /// Also dt <= 0.45 skin / |v|max (the larger of v and the XSPH drift velocity that moves the
+  /// particle): no pair closes in by more than 0.9 skin within a step, so
   /// the cell lists built at its start stay valid. With the default skin this limit binds
   /// only for particles faster than about a quarter of c0 (a splash ejected at the
   /// weakly compressible model's edge), where the run would otherwise have to stop.
@@ -341,30 +360,50 @@ requires(D == 2 || D == 3) &&
   }
 
   // ---- state ----
+  /// Simulated time [s].
   double time() const { return time_; }
+  /// The dt the last step used.
   S last_time_step() const { return last_dt_; }
+  /// What the solver did so far.
   const SolverCounters& counters() const { return counters_; }
+  /// The diagnosis of the failed step, if the monitor fired.
   const std::optional<Diagnosis>& failure() const { return failure_; }
+  /// The components.
   const ComponentsType& components() const { return c_; }
+  /// The run-time parameters.
   const SolverParameters<S, D>& parameters() const { return p_; }
+  /// Mass of every particle, rho0 dx^D.
   S mass() const { return mass_; }
+  /// Interaction radius R, the kernel's support radius.
   S radius() const { return radius_; }
+  /// Number of boundary particles.
   std::size_t boundary_count() const { return nb_; }
+  /// Number of fluid particles.
   std::size_t fluid_count() const { return nf_; }
+  /// Number of particles, boundary and fluid (mirror ghosts not counted).
   std::size_t size() const { return nb_ + nf_; }
+  /// [begin, end) of the fluid particles' indices.
   std::pair<std::size_t, std::size_t> fluid_range() const { return {nb_, nb_ + nf_}; }
+  /// [begin, end) of the boundary particles' indices.
   std::pair<std::size_t, std::size_t> boundary_range() const { return {0, nb_}; }
+  /// True for a fluid particle's index.
   bool is_fluid(std::size_t i) const { return i >= nb_; }
 
+  /// Position of particle i (indices change at every step; see id()).
   Vector position(std::size_t i) const { return gather(x_, i); }
+  /// Velocity of particle i.
   Vector velocity(std::size_t i) const { return gather(v_, i); }
+  /// Acceleration of particle i from the last evaluate_rates().
   Vector acceleration(std::size_t i) const { return gather(a_, i); }
+  /// Density of particle i.
   S density(std::size_t i) const { return rho_[i]; }
+  /// Density rate of particle i from the last evaluate_rates().
   S density_rate(std::size_t i) const { return drho_[i]; }
   /// Pressure from the equation of state (for boundary particles at the treatment's density).
   S pressure(std::size_t i) const { return c_.eos.pressure(eos_density(i)); }
   /// The id particle i had at construction (boundary first, then fluid, in the given order).
   std::uint32_t id(std::size_t i) const { return id_[i]; }
+  /// Component d of every particle's position (mirror ghosts, if any, after size()).
   std::span<const S> coordinate(int d) const { return x_[std::size_t(d)]; }
 
   /// Visits every particle j with |x - x_j| < R: f(j, x - x_j, |x - x_j|^2). For probes.
@@ -903,9 +942,14 @@ requires(D == 2 || D == 3) &&
           }
           t_amax2 = std::max(t_amax2, acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
           t_mu = std::max(t_mu, s.mu_max);
-          S v2 = 0;
-          for (int d = 0; d < D; ++d) v2 += v_[std::size_t(d)][i] * v_[std::size_t(d)][i];
-          t_v2 = std::max(t_v2, v2);
+          // Particles move with the drift velocity (v itself without XSPH).
+          S v2 = 0, drift2 = 0;
+          for (int d = 0; d < D; ++d) {
+            v2 += v_[std::size_t(d)][i] * v_[std::size_t(d)][i];
+            if constexpr (uses_xsph)
+              drift2 += drift_[std::size_t(d)][i] * drift_[std::size_t(d)][i];
+          }
+          t_v2 = std::max(t_v2, std::max(v2, drift2));
           if (s.r2_min < t_r2) {
             t_r2 = s.r2_min;
             t_closest = i;
