@@ -102,8 +102,11 @@ void apply_order(std::vector<T>& values, std::span<const std::uint32_t> order,
                  std::vector<T>& scratch) {
   if (values.size() < order.size()) return;
   scratch.resize(order.size());
-  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = values[order[k]];
-  std::copy(scratch.begin(), scratch.end(), values.begin());
+  const std::ptrdiff_t n = std::ptrdiff_t(order.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) scratch[std::size_t(k)] = values[order[std::size_t(k)]];
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) values[std::size_t(k)] = scratch[std::size_t(k)];
 }
 
 }  // namespace detail

@@ -580,17 +580,25 @@ requires(D == 2 || D == 3) &&
   void sort_group(std::size_t begin, std::size_t end, detail::CellBins& bins,
                   std::vector<std::size_t>* cells) {
     const std::size_t n = end - begin;
+    const std::ptrdiff_t sn = std::ptrdiff_t(n);
     bins.keys.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t i = begin + k;
-      bins.keys[k] =
+    // The keys and the gathers are independent per particle (parallel, same result); the
+    // counting sort between them is serial, so that it stays stable.
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < sn; ++k) {
+      const std::size_t i = begin + std::size_t(k);
+      bins.keys[std::size_t(k)] =
           std::uint32_t(grid_.linear(grid_.coords([&](int d) { return x_[std::size_t(d)][i]; })));
     }
     bins.sort(grid_.cell_count());
     auto reorder = [&](auto& vec, auto& scratch) {
       scratch.resize(n);
-      for (std::size_t k = 0; k < n; ++k) scratch[k] = vec[begin + bins.order[k]];
-      std::copy(scratch.begin(), scratch.end(), vec.begin() + std::ptrdiff_t(begin));
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t k = 0; k < sn; ++k) {
+        scratch[std::size_t(k)] = vec[begin + bins.order[std::size_t(k)]];
+      }
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t k = 0; k < sn; ++k) vec[begin + std::size_t(k)] = scratch[std::size_t(k)];
     };
     for (int d = 0; d < D; ++d) {
       reorder(x_[std::size_t(d)], scratch_);
@@ -610,8 +618,13 @@ requires(D == 2 || D == 3) &&
     reflect_at_symmetry_plane();
     sort_group(nb_, nb_ + nf_, fluid_bins_, &fluid_cells_);
     for (int d = 0; d < D; ++d) {
-      x_sorted_[std::size_t(d)].assign(x_[std::size_t(d)].begin() + std::ptrdiff_t(nb_),
-                                       x_[std::size_t(d)].end());
+      auto& kept = x_sorted_[std::size_t(d)];
+      const auto& x = x_[std::size_t(d)];
+      kept.resize(nf_);
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t k = 0; k < std::ptrdiff_t(nf_); ++k) {
+        kept[std::size_t(k)] = x[nb_ + std::size_t(k)];
+      }
     }
     full_order_.resize(nb_ + nf_);
     for (std::size_t i = 0; i < nb_; ++i) full_order_[i] = std::uint32_t(i);
