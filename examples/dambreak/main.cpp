@@ -26,7 +26,7 @@ constexpr const char* usage = R"(usage: sph-dambreak [options]
 
 MARIN dam break with a box obstacle (Kleefsman et al. 2005), weakly compressible SPH.
 
-Options (default in brackets):
+Options (default in brackets; "scene:" marks the default scene's [run] value):
   --case N            seed paper's case, 1..12: 1-4 predictor-corrector, 5-8 Verlet,
                       9-12 symplectic; in each group (no filter, artificial),
                       (no filter, laminar+sps), (MLS, artificial), (MLS, laminar+sps)
@@ -34,10 +34,10 @@ Options (default in brackets):
   --filter NAME       none | mls | delta-sph                     [none]
   --viscosity NAME    artificial | laminar+sps                   [artificial]
   --kernel NAME       wendland | cubic                           [wendland]
-  --dx M              particle spacing in metres, in [0.005, 0.2] [0.04]
+  --dx M              particle spacing in metres, in [0.005, 0.2] [scene: 0.04]
   --particles N       approximate total particles (sets dx), in [1000, 5e7]
   --h-over-dx R       smoothing length in particle spacings, in [1, 3] [1.3]
-  --t-end S           physical time to simulate, in (0, 20]      [1.5]
+  --t-end S           physical time to simulate, in (0, 20]      [scene: 1.5]
   --max-steps N       stop after N steps, >= 1                   [unlimited]
   --courant C         Courant number, in (0, 1]                  [0.2]
   --alpha A           artificial viscosity alpha, in [0, 10]     [0.1]
@@ -47,8 +47,8 @@ Options (default in brackets):
                       in [0, 0.99]; 0 = off (see docs/dambreak.md) [0]
   --out DIR           output folder                              [out/dambreak]
   --threads N         OpenMP threads, >= 1                       [all cores]
-  --vtk-every S       seconds between particle snapshots; 0 = none [0]
-  --sample-every S    seconds between gauge samples, in (0, 0.01] [0.002]
+  --vtk-every S       seconds between particle snapshots; 0 = none [scene: 0]
+  --sample-every S    seconds between gauge samples, in (0, 0.01] [scene: 0.002]
   --scene FILE        scene file (TOML): tank, water, obstacles, gauges, sensors,
                       fluid, dx, t-end, output rates; options given here override
                       its [run] values                            [examples/dambreak/marin.toml]
