@@ -14,6 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace dambreak {
@@ -273,13 +275,17 @@ inline Scene read_scene(const std::string& path) {
       if (!(hi[k] > lo[k])) t.fail("max", show_point(hi), "must exceed min along every axis");
     }
   };
+  // A box [min, max] inside the tank, standing on its floor (min z = 0).
+  auto floor_box = [&](detail::TableReader& t, const std::string& why) {
+    const Point lo = t.point("min", "must be [x, y, z], 3 numbers in metres");
+    const Point hi = t.point("max", "must be [x, y, z], 3 numbers in metres");
+    check_box(t, lo, hi);
+    if (lo[2] != 0) t.fail("min", show_point(lo), "z must be 0 (" + why + ")");
+    return std::pair{lo, hi};
+  };
   {
     detail::TableReader t(top.sub_table("water", true, empty), "water.", path);
-    s.water_min = t.point("min", "must be [x, y, z], 3 numbers in metres");
-    s.water_max = t.point("max", "must be [x, y, z], 3 numbers in metres");
-    check_box(t, s.water_min, s.water_max);
-    if (s.water_min[2] != 0)
-      t.fail("min", show_point(s.water_min), "z must be 0 (water stands on the floor)");
+    std::tie(s.water_min, s.water_max) = floor_box(t, "water stands on the floor");
     t.no_other_keys();
   }
   if (const toml::array* obstacles = top.array_of_tables("obstacle")) {
@@ -287,11 +293,7 @@ inline Scene read_scene(const std::string& path) {
       detail::TableReader t(*(*obstacles)[k].as_table(), "obstacle[" + std::to_string(k) + "].",
                             path);
       Obstacle o;
-      o.min = t.point("min", "must be [x, y, z], 3 numbers in metres");
-      o.max = t.point("max", "must be [x, y, z], 3 numbers in metres");
-      check_box(t, o.min, o.max);
-      if (o.min[2] != 0)
-        t.fail("min", show_point(o.min), "z must be 0 (obstacles stand on the floor)");
+      std::tie(o.min, o.max) = floor_box(t, "obstacles stand on the floor");
       t.no_other_keys();
       s.obstacles.push_back(o);
     }
