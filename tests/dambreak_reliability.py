@@ -69,6 +69,18 @@ b = json.load(open(os.path.join(folder("B"), "run.json")))
 assert b["status"] == "completed" and b["steps"] == steps and b["resumed_from"] == ckpt
 print(f"checkpoint: stopped at step {steps // 2} of {steps}, resumed: outputs bitwise identical")
 
+# The same with the symmetry plane (--half): its mirror ghosts are rebuilt on resuming.
+half = common + ["--t-end", "0.05", "--threads", "2", "--half"]
+run(half + ["--out", folder("H")], 0)
+half_steps = json.load(open(os.path.join(folder("H"), "run.json")))["steps"]
+run(half + ["--max-steps", str(half_steps // 2), "--checkpoint-every", "0.01",
+            "--out", folder("H2")], 0)
+run(["--resume", os.path.join(folder("H2"), "checkpoint.sphc"), "--max-steps", "100000000",
+     "--no-progress"], 0)
+same_outputs(folder("H"), folder("H2"))
+print(f"checkpoint with --half: stopped at step {half_steps // 2} of {half_steps}, resumed: "
+      "outputs bitwise identical")
+
 # A resumed run refuses to change the scene.
 res = run(["--resume", ckpt, "--dx", "0.05"], 2)
 assert "--dx" in res.stderr and "fixed by the checkpoint" in res.stderr, res.stderr

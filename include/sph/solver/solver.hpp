@@ -300,12 +300,15 @@ requires(D == 2 || D == 3) &&
     w.text(signature());
     w.value(std::uint64_t(nb_));
     w.value(std::uint64_t(nf_));
+    // Boundary and fluid only: mirror ghosts (stored after them) are rebuilt on loading.
+    const std::size_t n = nb_ + nf_;
+    auto first_n = [n](const auto& vec) { return std::span(vec.data(), n); };
     for (int d = 0; d < D; ++d) {
-      w.values(x_[std::size_t(d)]);
-      w.values(v_[std::size_t(d)]);
+      w.values(first_n(x_[std::size_t(d)]));
+      w.values(first_n(v_[std::size_t(d)]));
     }
-    w.values(rho_);
-    w.values(id_);
+    w.values(first_n(rho_));
+    w.values(first_n(id_));
     w.value(time_);
     w.value(last_dt_);
     w.value(counters_);
@@ -343,11 +346,11 @@ requires(D == 2 || D == 3) &&
     integrator.load_state(r);
     if (!r.at_end()) throw checkpoint_error("sph: checkpoint has bytes after the solver state");
     for (int d = 0; d < D; ++d) {
-      x_[std::size_t(d)] = std::move(x[std::size_t(d)]);
-      v_[std::size_t(d)] = std::move(v[std::size_t(d)]);
+      std::copy(x[std::size_t(d)].begin(), x[std::size_t(d)].end(), x_[std::size_t(d)].begin());
+      std::copy(v[std::size_t(d)].begin(), v[std::size_t(d)].end(), v_[std::size_t(d)].begin());
     }
-    rho_ = std::move(rho);
-    id_ = std::move(id);
+    std::copy(rho.begin(), rho.end(), rho_.begin());
+    std::copy(id.begin(), id.end(), id_.begin());
     time_ = time;
     last_dt_ = last_dt;
     counters_ = counters;
