@@ -46,7 +46,7 @@ dambreak impact --dx 0.08 --t-end 0.7
 dambreak exclude --dx 0.08 --density-band 0.05 --exclude-max 100000 --t-end 0.7
 
 "${BUILD}/examples/collapse_2d/sph-collapse-2d" --per-a 20 --t-end 0.3 --out "${OUT}/collapse" \
-  2>&1 | grep -v -iE 'second|/s\b|wall|elapsed' >"${OUT}/collapse.out" || true
+  2>&1 | grep -v -iE 'second|/s\b|wall|elapsed' | sed "s|${OUT}|OUT|g" >"${OUT}/collapse.out" || true
 "${BUILD}/examples/hydrostatic_2d/sph-hydrostatic-2d" --t-end 0.2 --dx 0.02 2>&1 |
   grep -v -iE 'second|/s\b|wall|elapsed' >"${OUT}/hydrostatic.out" || true
 echo "recorded in ${OUT}"

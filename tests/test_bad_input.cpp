@@ -24,6 +24,7 @@ struct Scene {
   sph::SolverParameters<S, D> par;
   sph::InitialParticles<S, D> init;
   S kernel_h = h;
+  S eos_rho0 = 1000, eos_c0 = c0, viscosity_h = h, viscosity_c0 = c0, boundary_rho0 = 1000;
   Scene() {
     par.dx = dx;
     par.h = h;
@@ -35,11 +36,11 @@ struct Scene {
   }
   void build() const {
     Solver(Solver::ComponentsType{sph::WendlandC2<S, D>(kernel_h),
-                                  sph::Tait<S>(1000, c0),
-                                  sph::ArtificialViscosity<S>(0.1, h, c0),
+                                  sph::Tait<S>(eos_rho0, eos_c0),
+                                  sph::ArtificialViscosity<S>(0.1, viscosity_h, viscosity_c0),
                                   {},
                                   {},
-                                  sph::DynamicBoundary<S>(1000)},
+                                  sph::DynamicBoundary<S>(boundary_rho0)},
            par, init);
   }
 };
@@ -158,9 +159,50 @@ const std::vector<BadInput> table = {
      "fluid_velocity size = 3"},
     {"solver, kernel with another h", solver_with([](Scene& s) { s.kernel_h = 2 * h; }),
      "kernel h = 0.026"},
+    {"solver, EOS with twice the solver's c0", solver_with([](Scene& s) { s.eos_c0 = 2 * c0; }),
+     "eos sound_speed(rest_density()) = 40: must equal the solver's c0 = 20"},
+    {"solver, EOS with another rest density", solver_with([](Scene& s) { s.eos_rho0 = 998; }),
+     "eos rest_density() = 998: must equal the solver's rho0 = 1000"},
+    {"solver, viscosity with another h", solver_with([](Scene& s) { s.viscosity_h = 2 * h; }),
+     "viscosity h = 0.026: must equal the solver's h = 0.013"},
+    {"solver, viscosity with another c0", solver_with([](Scene& s) { s.viscosity_c0 = 30; }),
+     "viscosity c0 = 30: must equal the solver's c0 = 20"},
+    {"solver, boundary with another rho0", solver_with([](Scene& s) { s.boundary_rho0 = 1025; }),
+     "boundary rho0 = 1025: must equal the solver's rho0 = 1000"},
+    {"solver, domain left empty", solver_with([](Scene& s) { s.par.domain = {}; }),
+     "domain extent along axis 0 = 0"},
 };
 
 }  // namespace
+
+/// An equation of state whose sound speed is 0: a user's mistake that must be caught at
+/// construction, not as a "moved beyond the skin" several steps later.
+struct SilentEos {
+  using scalar_type = S;
+  S pressure(S rho) const { return rho - 1000; }
+  S sound_speed(S) const { return 0; }
+  S rest_density() const { return 1000; }
+};
+
+TEST_CASE("bad input: an equation of state with no sound speed is refused at construction") {
+  using SilentSolver =
+      sph::Solver<S, D, sph::WendlandC2<S, D>, SilentEos, sph::ArtificialViscosity<S>,
+                  sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
+  const Scene scene;
+  std::string message;
+  try {
+    SilentSolver({sph::WendlandC2<S, D>(h),
+                  SilentEos{},
+                  sph::ArtificialViscosity<S>(0.1, h, c0),
+                  {},
+                  {},
+                  sph::DynamicBoundary<S>(1000)},
+                 scene.par, scene.init);
+  } catch (const sph::invalid_argument& e) {
+    message = e.what();
+  }
+  CHECK(message.rfind("sph: eos sound_speed(rest_density()) = 0: must be finite and > 0", 0) == 0);
+}
 
 TEST_CASE("bad input: every entry of the table is rejected with a message naming it") {
   CHECK(table.size() >= 30);

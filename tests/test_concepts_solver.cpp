@@ -75,13 +75,51 @@ struct PlainDensityUser {
   static constexpr const char* name = "plain";
 };
 
-/// A Shepard filter every step, written by a user.
+/// A Shepard filter every step, written by a user: its own sums, its own density.
 struct EveryStepShepardUser {
   static constexpr bool reinitialises = true;
   static constexpr bool diffuses = false;
   static constexpr const char* name = "shepard every step";
-  int order() const { return 0; }
   int period() const { return 1; }
+  template <int D>
+  struct Sums {
+    double mass_w = 0, volume_w = 0;
+  };
+  template <int D>
+  void add(Sums<D>& s, const sph::FilterPair<D>& p) const {
+    s.mass_w += p.mass * p.w;
+    s.volume_w += p.volume * p.w;
+  }
+  template <int D>
+  sph::FilteredDensity density(const Sums<D>& s) const {
+    return {s.mass_w / s.volume_w};
+  }
+};
+
+/// Sums only in 3D: a filter for 3D solvers, not for 2D ones.
+struct ThreeDimensionalFilter {
+  static constexpr bool reinitialises = true;
+  static constexpr bool diffuses = false;
+  static constexpr const char* name = "3D only";
+  int period() const { return 30; }
+  template <int D>
+  requires(D == 3) struct Sums {
+    double mass_w = 0;
+  };
+  void add(Sums<3>& s, const sph::FilterPair<3>& p) const { s.mass_w += p.mass * p.w; }
+  sph::FilteredDensity density(const Sums<3>& s) const { return {s.mass_w}; }
+};
+
+/// period() and sums, but no density(sums).
+struct FilterWithoutDensity {
+  static constexpr bool reinitialises = true;
+  static constexpr bool diffuses = false;
+  static constexpr const char* name = "no density";
+  int period() const { return 30; }
+  template <int D>
+  struct Sums {};
+  template <int D>
+  void add(Sums<D>&, const sph::FilterPair<D>&) const {}
 };
 
 /// A density diffusion term: rate() is the contribution of b divided by m_b.
@@ -101,21 +139,14 @@ struct DensityWithoutName {
   static constexpr bool diffuses = false;
 };
 
-/// Says it re-initialises but has no period().
-struct FilterWithoutPeriod {
-  static constexpr bool reinitialises = true;
-  static constexpr bool diffuses = false;
-  static constexpr const char* name = "no period";
-  int order() const { return 1; }
+/// Says it re-initialises, has the sums, but no period().
+struct FilterWithoutPeriod : EveryStepShepardUser {
+  int period() = delete;
 };
 
-/// Has order() and period() but does not re-initialise: not a filter.
-struct NotReinitialising {
+/// Has a filter's members but does not re-initialise: not a filter.
+struct NotReinitialising : EveryStepShepardUser {
   static constexpr bool reinitialises = false;
-  static constexpr bool diffuses = false;
-  static constexpr const char* name = "not a filter";
-  int order() const { return 0; }
-  int period() const { return 30; }
 };
 
 /// rate() in float although scalar_type is double.
@@ -129,27 +160,38 @@ struct DiffusionWrongPrecision {
 
 static_assert(sph::DensityTreatment<PlainDensityUser>,
               "a minimal user density treatment must model DensityTreatment");
-static_assert(sph::DensityFilter<EveryStepShepardUser>, "a user filter must model DensityFilter");
+static_assert(sph::DensityFilter<EveryStepShepardUser, 2>,
+              "a user filter must model DensityFilter in 2D");
+static_assert(sph::DensityFilter<EveryStepShepardUser, 3>,
+              "a user filter must model DensityFilter in 3D");
+static_assert(sph::DensityFilter<ThreeDimensionalFilter, 3> &&
+                  !sph::DensityFilter<ThreeDimensionalFilter, 2>,
+              "a filter with 3D sums only is a 3D filter only");
+static_assert(!sph::DensityFilter<FilterWithoutDensity, 3>, "a filter needs density(sums)");
 static_assert(sph::DensityDiffusion<DiffusionUser>,
               "a user diffusion term must model DensityDiffusion");
 static_assert(!sph::DensityTreatment<DensityWithoutName>, "name is required");
-static_assert(!sph::DensityFilter<FilterWithoutPeriod>, "a filter needs period()");
-static_assert(!sph::DensityFilter<NotReinitialising>, "a filter must re-initialise");
+static_assert(!sph::DensityFilter<FilterWithoutPeriod, 3>, "a filter needs period()");
+static_assert(!sph::DensityFilter<NotReinitialising, 3>, "a filter must re-initialise");
 static_assert(!sph::DensityDiffusion<DiffusionWrongPrecision>, "rate() must return scalar_type");
 static_assert(!sph::DensityDiffusion<EveryStepShepardUser>, "a filter is not a diffusion term");
-static_assert(!sph::DensityFilter<DiffusionUser>, "a diffusion term is not a filter");
+static_assert(!sph::DensityFilter<DiffusionUser, 3>, "a diffusion term is not a filter");
 static_assert(sph::DensityTreatment<sph::NoDensityTreatment>,
               "NoDensityTreatment models DensityTreatment");
-static_assert(!sph::DensityFilter<sph::NoDensityTreatment>, "NoDensityTreatment is not a filter");
+static_assert(!sph::DensityFilter<sph::NoDensityTreatment, 3>,
+              "NoDensityTreatment is not a filter");
 static_assert(!sph::DensityDiffusion<sph::NoDensityTreatment>,
               "NoDensityTreatment is not a diffusion term");
-static_assert(sph::DensityFilter<sph::ShepardFilter>, "ShepardFilter models DensityFilter");
-static_assert(sph::DensityFilter<sph::MlsFilter>, "MlsFilter models DensityFilter");
+static_assert(sph::DensityFilter<sph::ShepardFilter, 2> &&
+                  sph::DensityFilter<sph::ShepardFilter, 3>,
+              "ShepardFilter models DensityFilter");
+static_assert(sph::DensityFilter<sph::MlsFilter, 2> && sph::DensityFilter<sph::MlsFilter, 3>,
+              "MlsFilter models DensityFilter");
 static_assert(sph::DensityDiffusion<sph::DeltaSph<double>>,
               "DeltaSph<double> models DensityDiffusion");
 static_assert(sph::DensityDiffusion<sph::DeltaSph<float>>,
               "DeltaSph<float> models DensityDiffusion");
-static_assert(!sph::DensityFilter<sph::DeltaSph<double>>, "DeltaSph is not a filter");
+static_assert(!sph::DensityFilter<sph::DeltaSph<double>, 3>, "DeltaSph is not a filter");
 
 // ---- BoundaryTreatment ----
 
@@ -168,6 +210,23 @@ struct BoundaryWithoutTrait {
   double admissible_density(double rho) const { return rho; }
 };
 
+/// Evolves density but says not how (no density_rate).
+struct EvolvingBoundaryWithoutRate {
+  using scalar_type = double;
+  static constexpr bool evolves_density = true;
+  static constexpr const char* name = "no rate";
+  double admissible_density(double rho) const { return rho; }
+};
+
+/// Dynamic boundary particles at half the continuity rate, written by a user.
+struct HalfRateBoundaryUser {
+  using scalar_type = double;
+  static constexpr bool evolves_density = true;
+  static constexpr const char* name = "half rate";
+  double admissible_density(double rho) const { return rho; }
+  double density_rate(const sph::BoundaryPair<double>& p) const { return 0.5 * p.fac * p.vr; }
+};
+
 /// An integer scalar type.
 struct IntegerBoundary {
   using scalar_type = int;
@@ -180,6 +239,10 @@ static_assert(sph::BoundaryTreatment<FrozenBoundaryUser>,
               "a minimal user boundary must model BoundaryTreatment");
 static_assert(!sph::BoundaryTreatment<BoundaryWithoutTrait>, "evolves_density is required");
 static_assert(!sph::BoundaryTreatment<IntegerBoundary>, "scalar_type must be floating point");
+static_assert(!sph::BoundaryTreatment<EvolvingBoundaryWithoutRate>,
+              "a boundary that evolves density needs density_rate()");
+static_assert(sph::BoundaryTreatment<HalfRateBoundaryUser>,
+              "a user boundary with its own density rate models BoundaryTreatment");
 static_assert(sph::BoundaryTreatment<sph::DynamicBoundary<double>>,
               "DynamicBoundary<double> models BoundaryTreatment");
 static_assert(sph::BoundaryTreatment<sph::DynamicBoundary<float>>,
@@ -187,20 +250,35 @@ static_assert(sph::BoundaryTreatment<sph::DynamicBoundary<float>>,
 
 // ---- TransportCorrection ----
 
+/// XSPH with eps = 0.25 and the plain mean W_ab / rho_b as weight, written by a user.
 struct QuarterXsphUser {
+  using scalar_type = double;
   static constexpr bool enabled = true;
   static constexpr const char* name = "xsph 0.25";
-  double epsilon() const { return 0.25; }
+  double pair_weight(double w_ab, double, double rho_b) const { return w_ab / rho_b; }
+  double drift(double v, double mass, double sum) const { return v + 0.25 * mass * sum; }
 };
 
-struct TransportWithoutEpsilon {
+/// Enabled, with a weight but no drift(v, m, sum).
+struct TransportWithoutDrift {
+  using scalar_type = double;
   static constexpr bool enabled = true;
-  static constexpr const char* name = "no epsilon";
+  static constexpr const char* name = "no drift";
+  double pair_weight(double w_ab, double, double) const { return w_ab; }
+};
+
+/// Disabled: needs no terms at all.
+struct DisabledTransportUser {
+  static constexpr bool enabled = false;
+  static constexpr const char* name = "off";
 };
 
 static_assert(sph::TransportCorrection<QuarterXsphUser>,
               "a minimal user transport must model TransportCorrection");
-static_assert(!sph::TransportCorrection<TransportWithoutEpsilon>, "epsilon() is required");
+static_assert(!sph::TransportCorrection<TransportWithoutDrift>,
+              "an enabled transport needs drift()");
+static_assert(sph::TransportCorrection<DisabledTransportUser>,
+              "a disabled transport needs no terms");
 static_assert(sph::TransportCorrection<sph::NoXsph>, "NoXsph models TransportCorrection");
 static_assert(sph::TransportCorrection<sph::Xsph<double>>,
               "Xsph<double> models TransportCorrection");
@@ -358,8 +436,31 @@ static_assert(!SolverAccepts<InviscidUser, DensityWithoutName, FrozenBoundaryUse
 static_assert(!SolverAccepts<InviscidUser, PlainDensityUser, BoundaryWithoutTrait, sph::NoXsph>,
               "a non-BoundaryTreatment is rejected");
 static_assert(
-    !SolverAccepts<InviscidUser, PlainDensityUser, FrozenBoundaryUser, TransportWithoutEpsilon>,
+    !SolverAccepts<InviscidUser, PlainDensityUser, FrozenBoundaryUser, TransportWithoutDrift>,
     "a non-TransportCorrection is rejected");
+static_assert(
+    SolverAccepts<InviscidUser, EveryStepShepardUser, HalfRateBoundaryUser, QuarterXsphUser>,
+    "a user filter, boundary and transport are accepted");
+static_assert(!SolverAccepts<InviscidUser, ThreeDimensionalFilter, FrozenBoundaryUser, sph::NoXsph>,
+              "a 3D-only filter is rejected by a 2D solver");
+static_assert(!SolverAccepts<InviscidUser, FilterWithoutDensity, FrozenBoundaryUser, sph::NoXsph>,
+              "a filter without density(sums) is rejected");
+static_assert(
+    !SolverAccepts<InviscidUser, PlainDensityUser, EvolvingBoundaryWithoutRate, sph::NoXsph>,
+    "a density-evolving boundary without density_rate() is rejected");
+
+/// Whether Solver<double, 2, ...> accepts this integrator.
+template <class Integrator>
+concept SolverAcceptsIntegrator = requires {
+  typename sph::Solver<double, 2, K2, sph::Tait<double>, InviscidUser, PlainDensityUser, Integrator,
+                       FrozenBoundaryUser>;
+};
+
+static_assert(SolverAcceptsIntegrator<EulerUser<double, 2>>, "a user integrator is accepted");
+static_assert(!SolverAcceptsIntegrator<IntegratorWithoutStorage>,
+              "an integrator without storage_bytes() is rejected at the declaration");
+static_assert(!SolverAcceptsIntegrator<IntegratorWrongStep>,
+              "an integrator whose step() returns another scalar is rejected");
 
 }  // namespace
 
@@ -395,4 +496,50 @@ TEST_CASE("concepts: a solver composed only of user components runs") {
   EulerUser<double, 1> euler;
   CHECK(euler.step(p) == 0.1);
   CHECK(p.x_ == doctest::Approx(0.1));
+}
+
+TEST_CASE("concepts: a user filter, boundary and transport plug in without solver changes") {
+  // The user's Shepard filter follows the contract the library's ShepardFilter does, so two
+  // solvers that differ only in which of the two they use must agree to the last bit; the
+  // user's boundary and transport terms run in the same loops.
+  using S = double;
+  const S dx = 0.02, h = 1.3 * dx, c0 = 20;
+  sph::InitialParticles<S, 2> init;
+  init.fluid = sph::fill_box(sph::Box<S, 2>{{0, 0}, {0.2, 0.1}}, dx);
+  init.boundary = sph::tank_walls(sph::Box<S, 2>{{0, 0}, {0.2, 0.3}}, dx, 2, true);
+  init.fluid_velocity.assign(init.fluid.size(), sph::Vec<S, 2>{0.3, -0.2});
+  sph::SolverParameters<S, 2> par;
+  par.dx = dx;
+  par.h = h;
+  par.c0 = c0;
+  par.gravity = {0, -9.81};
+  par.domain.lo = {-0.1, -0.1};
+  par.domain.hi = {0.3, 0.4};
+  par.monitor.min_distance_fraction = 0;
+  using Visc = sph::ArtificialViscosity<S>;
+  using Integ = sph::Symplectic<S, 2>;
+  sph::Solver<S, 2, K2, sph::Tait<S>, Visc, EveryStepShepardUser, Integ, HalfRateBoundaryUser,
+              QuarterXsphUser>
+      user({K2(h), sph::Tait<S>(1000, c0), Visc(0.1, h, c0), EveryStepShepardUser{}, Integ{},
+            HalfRateBoundaryUser{}, QuarterXsphUser{}},
+           par, init);
+  sph::Solver<S, 2, K2, sph::Tait<S>, Visc, sph::ShepardFilter, Integ, HalfRateBoundaryUser,
+              QuarterXsphUser>
+      library({K2(h), sph::Tait<S>(1000, c0), Visc(0.1, h, c0), sph::ShepardFilter(1), Integ{},
+               HalfRateBoundaryUser{}, QuarterXsphUser{}},
+              par, init);
+  for (int k = 0; k < 5; ++k) {
+    REQUIRE(!user.step());
+    REQUIRE(!library.step());
+  }
+  CHECK(user.counters().filter_applications == 5);
+  bool same = user.size() == library.size();
+  bool walls_moved = false;
+  for (std::size_t i = 0; same && i < user.size(); ++i) {
+    same = user.density(i) == library.density(i) && user.position(i) == library.position(i);
+    if (!user.is_fluid(i)) walls_moved = walls_moved || user.density(i) != 1000.0;
+  }
+  CHECK(same);
+  // the user's boundary rate is summed: walls under moving water change density
+  CHECK(walls_moved);
 }

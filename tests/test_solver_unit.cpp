@@ -785,13 +785,14 @@ using Sol2 = SolverOf<S2, 2, sph::ArtificialViscosity<S2>>;
 
 /// A 2D solver over the given fluid particles (rest density, zero velocity unless given).
 Sol2 monitor_solver(std::vector<Vec<S2, 2>> fluid, std::vector<Vec<S2, 2>> vel = {},
-                    double min_dt = 1e-8) {
+                    double min_dt = 1e-8, double min_distance_fraction = 0) {
   const Numbers<S2> n;
   sph::InitialParticles<S2, 2> init;
   init.fluid = std::move(fluid);
   init.fluid_velocity = std::move(vel);
   auto par = parameters<S2, 2>(n, 0.0, 1.0);
   par.monitor.min_time_step = min_dt;
+  par.monitor.min_distance_fraction = min_distance_fraction;
   return Sol2(components<Sol2>(n, artificial(n)), par, init);
 }
 
@@ -956,13 +957,14 @@ TEST_CASE("monitor: with max_excluded a particle out of the domain or the band i
 
 TEST_CASE("monitor: two fluid particles almost on top of each other -> particles_too_close") {
   SingleThread one;
-  // Half the default threshold apart, at rest, at rho0: p = 0 and v = 0, so nothing moves;
-  // the first step's neighbour sums see the pair closer than min_distance_fraction dx.
-  const double dx = Numbers<S2>().dx;
-  const double apart = 0.5 * sph::MonitorSettings{}.min_distance_fraction;
-  REQUIRE(apart > 0);
+  // The check is off by default; with a threshold of 0.01 dx, half of it apart, at rest, at
+  // rho0: p = 0 and v = 0, so nothing moves; the first step's neighbour sums see the pair
+  // closer than min_distance_fraction dx.
+  CHECK(sph::MonitorSettings{}.min_distance_fraction == 0);
+  const double dx = Numbers<S2>().dx, threshold = 0.01;
+  const double apart = 0.5 * threshold;
   std::vector<Vec<S2, 2>> fluid{{0.2, 0.2}, {0.5, 0.5}, {0.5 + apart * dx, 0.5}, {0.8, 0.3}};
-  auto s = monitor_solver(fluid);
+  auto s = monitor_solver(fluid, {}, 1e-8, threshold);
   const auto fail = s.step();
   REQUIRE(fail);
   check_reported(s, *fail);

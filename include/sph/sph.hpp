@@ -50,9 +50,11 @@
 #include <sph/boundary/concepts.hpp>
 #include <sph/boundary/dynamic.hpp>
 #include <sph/boundary/builders.hpp>
+#include <sph/transport/concepts.hpp>
+#include <sph/transport/none.hpp>
+#include <sph/transport/xsph.hpp>
 #include <sph/solver/monitor.hpp>
 #include <sph/solver/parameters.hpp>
-#include <sph/solver/transport.hpp>
 #include <sph/solver/solver.hpp>
 #include <sph/io/checkpoint.hpp>
 #include <sph/io/vtk.hpp>

@@ -28,6 +28,11 @@ class DynamicBoundary {
     detail::require_positive("rho0", rho0);
   }
 
+  /// The rest density rho0 it was built with.
+  S rest_density() const { return rho0_; }
+  /// Continuity (Eq. 6) for a particle that does not move: m_b v_ab . grad_a W_ab / m_b.
+  S density_rate(const BoundaryPair<S>& p) const { return p.fac * p.vr; }
+
   /// The density a boundary particle keeps when an update gives it rho.
   S admissible_density(S rho) const { return clamp_suction_ ? std::max(rho, rho0_) : rho; }
 

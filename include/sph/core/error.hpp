@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Error reporting: every rejected input names the parameter, its value and the allowed range.
+/// The helpers are public so that user components validate their inputs as the library's do.
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -15,8 +16,7 @@ class invalid_argument : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-namespace detail {
-
+/// v as text with 9 significant digits, as the messages show values.
 template <class T>
 std::string format_value(const T& v) {
   std::ostringstream os;
@@ -47,5 +47,12 @@ void require_in_range(std::string_view name, T value, T lo, T hi) {
           "must be in [" + format_value(lo) + ", " + format_value(hi) + "]");
 }
 
+/// The library's own code spells the helpers sph::detail::require etc.
+namespace detail {
+using sph::format_value;
+using sph::require;
+using sph::require_in_range;
+using sph::require_positive;
 }  // namespace detail
+
 }  // namespace sph

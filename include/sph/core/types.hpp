@@ -18,4 +18,12 @@ using Mat = Eigen::Matrix<S, D, D>;
 template <int D>
 concept SupportedDimension = (D >= 1 && D <= 3);
 
+/// eta^2 = 0.01 h^2, added to r_ab^2 in every 1 / r_ab^2 of a pair term so that it stays finite
+/// for coincident particles (Monaghan 1992). One definition for the viscosities, the density
+/// diffusion and the time step's mu_ab.
+template <std::floating_point S>
+constexpr S pair_eta2(S h) {
+  return S(0.01) * h * h;
+}
+
 }  // namespace sph

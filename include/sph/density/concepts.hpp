@@ -4,14 +4,16 @@
 ///
 /// Two kinds of component, told apart by traits:
 /// - a filter re-initialises the density of each fluid particle every period() steps from a
-///   kernel-weighted sum over its neighbours (reinitialises == true): order() 0 is Shepard,
-///   1 is moving least squares;
+///   kernel-weighted sum over its neighbours (reinitialises == true): the solver's filter pass
+///   visits the neighbours, the filter accumulates each pair (add) into its own Sums and turns
+///   them into the new density (density), as Shepard and moving least squares do;
 /// - a diffusion term adds, during every rate evaluation, a pair term to the continuity
 ///   equation (diffuses == true), as delta-SPH does.
 /// NoDensityTreatment has neither.
+#include <Eigen/Core>
 #include <concepts>
-
 #include <sph/core/types.hpp>
+#include <utility>
 
 namespace sph {
 
@@ -24,11 +26,33 @@ concept DensityTreatment = requires(const F& f) {
   { F::name } -> std::convertible_to<const char*>;
 };
 
-/// A filter: order() (0 or 1) and period() in steps.
-template <class F>
-concept DensityFilter = DensityTreatment<F> && F::reinitialises && requires(const F& f) {
-  { f.order() } -> std::convertible_to<int>;
+/// One neighbour b of a particle a in a filter's sum, in double precision whatever the
+/// solver's scalar (the sums of a moment matrix lose digits in float).
+template <int D>
+struct FilterPair {
+  Eigen::Matrix<double, D, 1> r_over_h;  ///< (x_a - x_b) / h
+  double w;                              ///< W_ab
+  double volume;                         ///< m_b / rho_b
+  double mass;                           ///< m_b
+};
+
+/// A filter's new density for one particle; fell_back: the filter used a lower-order estimate
+/// there (counted in SolverCounters::mls_fallbacks).
+struct FilteredDensity {
+  double rho;
+  bool fell_back = false;
+};
+
+/// A filter in D dimensions: period() in steps; a default-constructible accumulator
+/// `template <int D> struct Sums`; add(sums, pair) for every neighbour within the support (the
+/// particle itself included); density(sums) the re-initialised density.
+template <class F, int D>
+concept DensityFilter = DensityTreatment<F> && F::reinitialises &&
+    requires(const F& f, typename F::template Sums<D>& sums, const FilterPair<D>& pair) {
   { f.period() } -> std::convertible_to<int>;
+  requires std::default_initializable<typename F::template Sums<D>>;
+  f.add(sums, pair);
+  { f.density(std::as_const(sums)) } -> std::same_as<FilteredDensity>;
 };
 
 /// The per-pair quantities a density diffusion term needs.
@@ -45,7 +69,7 @@ struct DiffusionPair {
 template <class F>
 concept DensityDiffusion = DensityTreatment<F> && F::diffuses &&
     requires(const F& f, DiffusionPair<typename F::scalar_type> pair) {
-      { f.rate(pair) } -> std::same_as<typename F::scalar_type>;
-    };
+  { f.rate(pair) } -> std::same_as<typename F::scalar_type>;
+};
 
 }  // namespace sph

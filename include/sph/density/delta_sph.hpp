@@ -2,7 +2,6 @@
 /// \file
 /// The delta-SPH density diffusion term.
 #include <concepts>
-
 #include <sph/core/error.hpp>
 #include <sph/density/concepts.hpp>
 
@@ -12,28 +11,44 @@ namespace sph {
 /// Fourtakas et al. (2019), as DualSPHysics uses it:
 ///
 ///   D_a += delta h c0 sum_b psi_ab (r_ab . grad_a W_ab) / (r_ab^2 + eta^2) m_b/rho_b,
-///   psi_ab = 2 ((rho_a - rho_b) - (rho_a^H - rho_b^H)),  rho_a^H - rho_b^H = -rho0 g (z_a - z_b)/c0^2,
+///   psi_ab = 2 ((rho_a - rho_b) - (rho_a^H - rho_b^H)),  rho_a^H - rho_b^H = -rho0 g (z_a -
+///   z_b)/c0^2,
 ///
 /// (the linearised hydrostatic density difference), between fluid particles only; delta = 0.1
 /// is the usual value.
 template <std::floating_point S>
 class DeltaSph {
  public:
-  using scalar_type = S;                        ///< Scalar type of every term.
-  static constexpr bool reinitialises = false;  ///< Not a filter.
-  static constexpr bool diffuses = true;        ///< Adds a term to the continuity equation.
+  using scalar_type = S;                            ///< Scalar type of every term.
+  static constexpr bool reinitialises = false;      ///< Not a filter.
+  static constexpr bool diffuses = true;            ///< Adds a term to the continuity equation.
   static constexpr const char* name = "delta-sph";  ///< Short name of the component.
 
   /// delta in [0, 1]; h smoothing length; c0 reference sound speed; rho0 rest density;
   /// g: magnitude of gravity along -z (0 without gravity).
   DeltaSph(S delta, S h, S c0, S rho0, S g)
-      : coef_(delta * h * c0), eta2_(S(0.01) * h * h), hydro_(rho0 * g / (c0 * c0)) {
+      : coef_(delta * h * c0),
+        h_(h),
+        c0_(c0),
+        rho0_(rho0),
+        g_(g),
+        eta2_(pair_eta2(h)),
+        hydro_(rho0 * g / (c0 * c0)) {
     detail::require_in_range("delta", delta, S(0), S(1));
     detail::require_positive("h", h);
     detail::require_positive("c0", c0);
     detail::require_positive("rho0", rho0);
     detail::require(std::isfinite(g) && g >= 0, "g", g, "must be finite and >= 0");
   }
+
+  /// The smoothing length h it was built with.
+  S h() const { return h_; }
+  /// The reference sound speed c0 it was built with.
+  S reference_sound_speed() const { return c0_; }
+  /// The rest density rho0 it was built with.
+  S rest_density() const { return rho0_; }
+  /// The magnitude g of gravity along -z it was built with.
+  S gravity() const { return g_; }
 
   /// The contribution of b to d rho_a/dt, divided by m_b, for the pair p.
   S rate(const DiffusionPair<S>& p) const {
@@ -42,7 +57,7 @@ class DeltaSph {
   }
 
  private:
-  S coef_, eta2_, hydro_;
+  S coef_, h_, c0_, rho0_, g_, eta2_, hydro_;
 };
 
 }  // namespace sph

@@ -10,11 +10,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <sph/io/checkpoint.hpp>
+#include <sph/core/parallel.hpp>
 #include <utility>
 #include <vector>
 
 namespace sph {
+
+class StateWriter;
+class StateReader;
 
 /// What an integrator needs from the system it advances:
 /// - moving(): [begin, end) of the particles whose position and velocity evolve;
@@ -64,13 +67,23 @@ concept CheckpointableIntegrator = requires(const I& ci, I& i, StateWriter& w, S
 
 namespace detail {
 
-/// Parallel loop over [range.first, range.second) (OpenMP when available).
-template <class F>
-void parallel_for(std::pair<std::size_t, std::size_t> range, F&& f) {
-  const std::ptrdiff_t b = std::ptrdiff_t(range.first), e = std::ptrdiff_t(range.second);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = b; i < e; ++i) f(std::size_t(i));
-}
+/// The interface of an IntegrableSystem in D dimensions with scalar S and nothing behind it:
+/// what a solver checks its integrator against before the solver type itself is complete.
+template <std::floating_point S, int D>
+struct IntegrableArchetype {
+  using scalar_type = S;
+  static constexpr int dimension = D;
+  std::pair<std::size_t, std::size_t> moving() const;
+  std::pair<std::size_t, std::size_t> evolving() const;
+  S* x(int d);
+  S* v(int d);
+  S* a(int d);
+  S* drift(int d);
+  S* rho();
+  S* drho();
+  void evaluate_rates();
+  S time_step() const;
+};
 
 /// The state arrays of an IntegrableSystem as pointers, fetched once per stage.
 template <class Sys>
@@ -93,20 +106,6 @@ StatePointers<Sys> state_pointers(Sys& sys) {
   p.rho = sys.rho();
   p.drho = sys.drho();
   return p;
-}
-
-/// Reorders a per-particle array so that new index k holds old element order[k]; entries
-/// beyond order.size() are kept.
-template <class T>
-void apply_order(std::vector<T>& values, std::span<const std::uint32_t> order,
-                 std::vector<T>& scratch) {
-  if (values.size() < order.size()) return;
-  scratch.resize(order.size());
-  const std::ptrdiff_t n = std::ptrdiff_t(order.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t k = 0; k < n; ++k) scratch[std::size_t(k)] = values[order[std::size_t(k)]];
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t k = 0; k < n; ++k) values[std::size_t(k)] = scratch[std::size_t(k)];
 }
 
 }  // namespace detail

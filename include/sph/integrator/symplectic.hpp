@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <span>
 #include <sph/integrator/concepts.hpp>
+#include <sph/io/checkpoint.hpp>
 #include <vector>
 
 namespace sph {
@@ -20,7 +21,7 @@ namespace sph {
 template <std::floating_point S, int D>
 class Symplectic {
  public:
-  static constexpr int evaluations_per_step = 2;  ///< Rate evaluations per step.
+  static constexpr int evaluations_per_step = 2;     ///< Rate evaluations per step.
   static constexpr const char* name = "symplectic";  ///< Name stored in checkpoints.
 
   /// Advances sys by one step of dt = sys.time_step() (from the rates at the start of the

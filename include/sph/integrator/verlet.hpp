@@ -7,6 +7,7 @@
 #include <span>
 #include <sph/core/error.hpp>
 #include <sph/integrator/concepts.hpp>
+#include <sph/io/checkpoint.hpp>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,7 @@ template <std::floating_point S, int D>
 class Verlet {
  public:
   static constexpr int evaluations_per_step = 1;  ///< Rate evaluations per step.
-  static constexpr const char* name = "verlet";  ///< Name stored in checkpoints.
+  static constexpr const char* name = "verlet";   ///< Name stored in checkpoints.
 
   /// M = 40.
   Verlet() = default;

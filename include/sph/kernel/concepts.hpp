@@ -23,18 +23,19 @@ namespace sph {
 ///
 /// Every result has type S exactly, so no precision is lost or gained silently.
 template <class K>
-concept Kernel =
-    requires { typename K::scalar_type; } && std::floating_point<typename K::scalar_type> &&
-    requires {
-      { &K::dimension } -> std::same_as<const int*>;  // a static const int member
-    } && requires { typename std::integral_constant<int, K::dimension>; } &&
-    SupportedDimension<K::dimension> &&
-    requires(const K& k, typename K::scalar_type r) {
-      { k.h() } -> std::same_as<typename K::scalar_type>;
-      { k.support_radius() } -> std::same_as<typename K::scalar_type>;
-      { k.w(r) } -> std::same_as<typename K::scalar_type>;
-      { k.grad_factor(r) } -> std::same_as<typename K::scalar_type>;
-    };
+concept Kernel = requires {
+  typename K::scalar_type;
+}
+&&std::floating_point<typename K::scalar_type>&& requires {
+  { &K::dimension } -> std::same_as<const int*>;  // a static const int member
+}
+&&requires { typename std::integral_constant<int, K::dimension>; }
+&&SupportedDimension<K::dimension>&& requires(const K& k, typename K::scalar_type r) {
+  { k.h() } -> std::same_as<typename K::scalar_type>;
+  { k.support_radius() } -> std::same_as<typename K::scalar_type>;
+  { k.w(r) } -> std::same_as<typename K::scalar_type>;
+  { k.grad_factor(r) } -> std::same_as<typename K::scalar_type>;
+};
 
 namespace detail {
 
@@ -49,8 +50,8 @@ template <std::floating_point S>
 
 /// W(|r_ab|, h) for the distance vector r_ab = r_a - r_b; exactly 0 for |r_ab| >= kappa * h.
 template <Kernel K>
-[[nodiscard]] typename K::scalar_type value(
-    const K& kernel, const Vec<typename K::scalar_type, K::dimension>& rij) {
+[[nodiscard]] typename K::scalar_type value(const K& kernel,
+                                            const Vec<typename K::scalar_type, K::dimension>& rij) {
   using S = typename K::scalar_type;
   const S r = rij.norm();
   return r < kernel.support_radius() ? kernel.w(r) : S(0);

@@ -19,7 +19,7 @@ namespace sph {
 /// alpha_1 = 2 / (3 h), alpha_2 = 10 / (7 pi h^2), alpha_3 = 1 / (pi h^3); support radius 2 h.
 /// Evaluated branch-free as alpha_D [1/4 (2 - q)_+^3 - (1 - q)_+^3] with x_+ = max(x, 0).
 template <std::floating_point S, int D>
-  requires SupportedDimension<D>
+requires SupportedDimension<D>
 class CubicSpline {
  public:
   using scalar_type = S;               ///< Scalar type of every argument and result.

@@ -19,7 +19,7 @@ namespace sph {
 /// with x_+ = max(x, 0). Positive Fourier transform in D = 2, 3, so it does not suffer the pairing
 /// instability (Dehnen & Aly 2012, MNRAS 425, 1068).
 template <std::floating_point S, int D>
-  requires SupportedDimension<D>
+requires SupportedDimension<D>
 class WendlandC2 {
  public:
   using scalar_type = S;               ///< Scalar type of every argument and result.

@@ -19,7 +19,7 @@ namespace sph {
 ///
 /// with x_+ = max(x, 0). Smoother and wider than Wendland C2; suits runs with many neighbours.
 template <std::floating_point S, int D>
-  requires SupportedDimension<D>
+requires SupportedDimension<D>
 class WendlandC4 {
  public:
   using scalar_type = S;               ///< Scalar type of every argument and result.

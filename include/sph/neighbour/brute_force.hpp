@@ -5,12 +5,11 @@
 #include <cmath>
 #include <cstddef>
 #include <span>
-#include <string>
-#include <vector>
-
 #include <sph/core/error.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/neighbour/concepts.hpp>
+#include <string>
+#include <vector>
 
 namespace sph {
 
@@ -38,8 +37,7 @@ class BruteForce {
   void build(std::span<const Vec<S, D>> positions) {
     for (std::size_t i = 0; i < positions.size(); ++i) {
       if (!positions[i].allFinite()) {
-        throw invalid_argument("sph: position of particle " + std::to_string(i) +
-                               " is not finite");
+        throw invalid_argument("sph: position of particle " + std::to_string(i) + " is not finite");
       }
     }
     positions_.assign(positions.begin(), positions.end());

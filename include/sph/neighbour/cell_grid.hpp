@@ -8,11 +8,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <string>
-#include <vector>
-
 #include <sph/core/error.hpp>
 #include <sph/core/types.hpp>
+#include <string>
+#include <vector>
 
 namespace sph {
 

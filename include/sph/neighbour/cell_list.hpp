@@ -3,12 +3,11 @@
 /// The cell-linked-list neighbour search.
 #include <cstddef>
 #include <span>
-#include <string>
-#include <vector>
-
 #include <sph/core/error.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/neighbour/concepts.hpp>
+#include <string>
+#include <vector>
 
 namespace sph {
 
@@ -50,8 +49,7 @@ class CellList {
                     "must be < 2^32");
     for (std::size_t i = 0; i < positions.size(); ++i) {
       if (!positions[i].allFinite()) {
-        throw invalid_argument("sph: position of particle " + std::to_string(i) +
-                               " is not finite");
+        throw invalid_argument("sph: position of particle " + std::to_string(i) + " is not finite");
       }
     }
     if (fit_bounds_) fit_grid(positions);
@@ -95,7 +93,8 @@ class CellList {
     for (std::size_t c = 0; c < grid_.cell_count(); ++c) {
       if (bins_.begin(c) == bins_.end(c)) continue;
       grid_.for_each_neighbour_run(
-          grid_.coords_of_linear(c), [&](std::size_t first, std::size_t last, const Vec<S, D>& shift) {
+          grid_.coords_of_linear(c),
+          [&](std::size_t first, std::size_t last, const Vec<S, D>& shift) {
             const std::size_t jb = bins_.begin(first), je = bins_.end(last);
             for (std::size_t ka = bins_.begin(c); ka < bins_.end(c); ++ka) {
               for (std::size_t kb = std::max(jb, ka + 1); kb < je; ++kb) {

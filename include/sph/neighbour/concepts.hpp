@@ -5,7 +5,6 @@
 #include <concepts>
 #include <cstddef>
 #include <span>
-
 #include <sph/core/types.hpp>
 
 namespace sph {
@@ -30,18 +29,17 @@ struct PairVisitorArchetype {
 ///   r_ij = x_i - x_j is the minimum-image displacement on periodic axes;
 /// - for_each_pair(f) calls f(i, j, r_ij, r_ij^2) once for each unordered neighbour pair.
 template <class N>
-concept NeighbourSearch =
-    std::floating_point<typename N::scalar_type> &&
+concept NeighbourSearch = std::floating_point<typename N::scalar_type> &&
     requires(N& search, const N& csearch,
              std::span<const Vec<typename N::scalar_type, N::dimension>> positions, std::size_t i,
              detail::NeighbourVisitorArchetype<typename N::scalar_type, N::dimension> visit,
              detail::PairVisitorArchetype<typename N::scalar_type, N::dimension> visit_pair) {
-      { N::dimension } -> std::convertible_to<int>;
-      search.build(positions);
-      { csearch.radius() } -> std::same_as<typename N::scalar_type>;
-      { csearch.size() } -> std::same_as<std::size_t>;
-      csearch.for_each_neighbour(i, visit);
-      csearch.for_each_pair(visit_pair);
-    };
+  { N::dimension } -> std::convertible_to<int>;
+  search.build(positions);
+  { csearch.radius() } -> std::same_as<typename N::scalar_type>;
+  { csearch.size() } -> std::same_as<std::size_t>;
+  csearch.for_each_neighbour(i, visit);
+  csearch.for_each_pair(visit_pair);
+};
 
 }  // namespace sph

@@ -16,8 +16,11 @@ struct MonitorSettings {
   /// out-of-domain particles): each removal is recorded (Solver::exclusions()), the one after
   /// the last allowed stops the run as usual. 0: the first failure stops the run.
   std::size_t max_excluded = 0;
-  double min_distance_fraction = 0.01;  ///< pairs closer than this fraction of dx fail
-  double min_time_step = 1e-8;          ///< dt below this (seconds) fails
+  /// Pairs closer than this fraction of dx fail; 0 (the default): off. Pairs that close are
+  /// common and harmless in a splashing weakly compressible flow (the pressure term pushes
+  /// them apart; see docs/solver.md), so the check is for studies that want to see them.
+  double min_distance_fraction = 0;
+  double min_time_step = 1e-8;  ///< dt below this (seconds) fails
 };
 
 /// Which check fired.

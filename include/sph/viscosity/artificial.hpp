@@ -2,7 +2,6 @@
 /// \file
 /// The artificial viscosity of Monaghan (1992).
 #include <concepts>
-
 #include <sph/core/error.hpp>
 #include <sph/viscosity/concepts.hpp>
 
@@ -19,14 +18,14 @@ namespace sph {
 template <std::floating_point S>
 class ArtificialViscosity {
  public:
-  using scalar_type = S;                  ///< Scalar type of every term.
-  static constexpr bool has_pi = true;    ///< Adds Pi_ab to the pressure term.
-  static constexpr bool has_lambda = false;  ///< No term along v_ab.
-  static constexpr bool uses_sps = false;    ///< No sub-particle-scale stress.
+  using scalar_type = S;                             ///< Scalar type of every term.
+  static constexpr bool has_pi = true;               ///< Adds Pi_ab to the pressure term.
+  static constexpr bool has_lambda = false;          ///< No term along v_ab.
+  static constexpr bool uses_sps = false;            ///< No sub-particle-scale stress.
   static constexpr const char* name = "artificial";  ///< Short name of the component.
 
   /// alpha in [0, 10]; h smoothing length; c0 reference sound speed.
-  ArtificialViscosity(S alpha, S h, S c0) : alpha_(alpha), h_(h), c0_(c0), eta2_(S(0.01) * h * h) {
+  ArtificialViscosity(S alpha, S h, S c0) : alpha_(alpha), h_(h), c0_(c0), eta2_(pair_eta2(h)) {
     detail::require_in_range("alpha", alpha, S(0), S(10));
     detail::require_positive("h", h);
     detail::require_positive("c0", c0);
@@ -34,6 +33,10 @@ class ArtificialViscosity {
 
   /// The coefficient alpha.
   S alpha() const { return alpha_; }
+  /// The smoothing length h it was built with.
+  S h() const { return h_; }
+  /// The reference sound speed c0 it was built with (c_ab of Pi_ab).
+  S reference_sound_speed() const { return c0_; }
   /// 0: not a physical viscosity, so no viscous time-step limit.
   S kinematic_viscosity() const { return S(0); }
 

@@ -9,7 +9,6 @@
 /// laminar term as in Lo & Shao 2002), plus, when uses_sps is true, the sub-particle-scale
 /// stress term m_b (tau_b/rho_b^2 + tau_a/rho_a^2) . grad_a W_ab with tau from sps_stress().
 #include <concepts>
-
 #include <sph/core/types.hpp>
 
 namespace sph {
@@ -17,11 +16,11 @@ namespace sph {
 /// The geometric and kinematic quantities of one interacting pair a-b that a viscosity needs.
 template <std::floating_point S>
 struct PairState {
-  S vr;      ///< v_ab . r_ab
-  S r2;      ///< |r_ab|^2
-  S fac;     ///< grad_a W_ab = r_ab * fac
-  S rho_a;   ///< density of a
-  S rho_b;   ///< density of b
+  S vr;     ///< v_ab . r_ab
+  S r2;     ///< |r_ab|^2
+  S fac;    ///< grad_a W_ab = r_ab * fac
+  S rho_a;  ///< density of a
+  S rho_b;  ///< density of b
 };
 
 /// The two scalar terms of a viscosity for one pair.
@@ -36,12 +35,12 @@ struct ViscousTerms {
 template <class V>
 concept Viscosity = std::floating_point<typename V::scalar_type> &&
     requires(const V& visc, PairState<typename V::scalar_type> pair) {
-      { visc.terms(pair) } -> std::same_as<ViscousTerms<typename V::scalar_type>>;
-      { V::has_pi } -> std::convertible_to<bool>;
-      { V::has_lambda } -> std::convertible_to<bool>;
-      { V::uses_sps } -> std::convertible_to<bool>;
-      { visc.kinematic_viscosity() } -> std::same_as<typename V::scalar_type>;
-    };
+  { visc.terms(pair) } -> std::same_as<ViscousTerms<typename V::scalar_type>>;
+  { V::has_pi } -> std::convertible_to<bool>;
+  { V::has_lambda } -> std::convertible_to<bool>;
+  { V::uses_sps } -> std::convertible_to<bool>;
+  { visc.kinematic_viscosity() } -> std::same_as<typename V::scalar_type>;
+};
 
 /// A viscosity with a Sub-Particle-Scale turbulence closure: from the strain rate S_ij of a
 /// particle and its density, the SPS stress tensor tau_ij.
@@ -49,7 +48,7 @@ template <class V, int D>
 concept SpsViscosity = Viscosity<V> && V::uses_sps &&
     requires(const V& visc, const Mat<typename V::scalar_type, D>& strain,
              typename V::scalar_type rho) {
-      { visc.sps_stress(strain, rho) } -> std::same_as<Mat<typename V::scalar_type, D>>;
-    };
+  { visc.sps_stress(strain, rho) } -> std::same_as<Mat<typename V::scalar_type, D>>;
+};
 
 }  // namespace sph

@@ -2,7 +2,6 @@
 /// \file
 /// The laminar viscosity of Lo & Shao (2002).
 #include <concepts>
-
 #include <sph/core/error.hpp>
 #include <sph/viscosity/concepts.hpp>
 
@@ -14,18 +13,20 @@ namespace sph {
 template <std::floating_point S>
 class LaminarViscosity {
  public:
-  using scalar_type = S;                     ///< Scalar type of every term.
-  static constexpr bool has_pi = false;      ///< No term in the pressure part.
-  static constexpr bool has_lambda = true;   ///< Adds lambda_ab v_ab to the acceleration.
-  static constexpr bool uses_sps = false;    ///< No sub-particle-scale stress.
+  using scalar_type = S;                          ///< Scalar type of every term.
+  static constexpr bool has_pi = false;           ///< No term in the pressure part.
+  static constexpr bool has_lambda = true;        ///< Adds lambda_ab v_ab to the acceleration.
+  static constexpr bool uses_sps = false;         ///< No sub-particle-scale stress.
   static constexpr const char* name = "laminar";  ///< Short name of the component.
 
   /// nu0 >= 0 kinematic viscosity [m^2/s]; h smoothing length.
-  LaminarViscosity(S nu0, S h) : nu0_(nu0), eta2_(S(0.01) * h * h) {
+  LaminarViscosity(S nu0, S h) : nu0_(nu0), h_(h), eta2_(pair_eta2(h)) {
     detail::require(std::isfinite(nu0) && nu0 >= 0, "nu0", nu0, "must be finite and >= 0");
     detail::require_positive("h", h);
   }
 
+  /// The smoothing length h it was built with.
+  S h() const { return h_; }
   /// nu0: the solver adds the viscous time-step limit 0.125 h^2 / nu0 when it is > 0.
   S kinematic_viscosity() const { return nu0_; }
 
@@ -36,7 +37,7 @@ class LaminarViscosity {
   }
 
  private:
-  S nu0_, eta2_;
+  S nu0_, h_, eta2_;
 };
 
 }  // namespace sph

@@ -3,7 +3,6 @@
 /// Laminar viscosity plus the Sub-Particle-Scale turbulence closure of Gotoh et al. (2001).
 #include <cmath>
 #include <concepts>
-
 #include <sph/core/error.hpp>
 #include <sph/viscosity/laminar.hpp>
 
@@ -20,21 +19,25 @@ namespace sph {
 template <std::floating_point S>
 class LaminarSpsViscosity {
  public:
-  using scalar_type = S;                     ///< Scalar type of every term.
-  static constexpr bool has_pi = false;      ///< No term in the pressure part.
-  static constexpr bool has_lambda = true;   ///< Adds the laminar lambda_ab v_ab.
-  static constexpr bool uses_sps = true;     ///< The solver computes the SPS stress with sps_stress().
+  using scalar_type = S;                    ///< Scalar type of every term.
+  static constexpr bool has_pi = false;     ///< No term in the pressure part.
+  static constexpr bool has_lambda = true;  ///< Adds the laminar lambda_ab v_ab.
+  static constexpr bool uses_sps = true;  ///< The solver computes the SPS stress with sps_stress().
   static constexpr const char* name = "laminar+sps";  ///< Short name of the component.
 
   /// nu0 >= 0 kinematic viscosity [m^2/s]; h smoothing length; dl > 0 particle spacing;
   /// cs (Smagorinsky constant) and ci in [0, 1].
   LaminarSpsViscosity(S nu0, S h, S dl, S cs = S(0.12), S ci = S(0.0066))
-      : laminar_(nu0, h), cs_dl2_((cs * dl) * (cs * dl)), ci_dl2_(ci * dl * dl) {
+      : laminar_(nu0, h), dl_(dl), cs_dl2_((cs * dl) * (cs * dl)), ci_dl2_(ci * dl * dl) {
     detail::require_positive("dl", dl);
     detail::require_in_range("cs", cs, S(0), S(1));
     detail::require_in_range("ci", ci, S(0), S(1));
   }
 
+  /// The smoothing length h it was built with.
+  S h() const { return laminar_.h(); }
+  /// The particle spacing dl of the SPS closure.
+  S spacing() const { return dl_; }
   /// nu0 of the laminar part (the eddy viscosity does not enter the time step).
   S kinematic_viscosity() const { return laminar_.kinematic_viscosity(); }
 
@@ -54,7 +57,7 @@ class LaminarSpsViscosity {
 
  private:
   LaminarViscosity<S> laminar_;
-  S cs_dl2_, ci_dl2_;
+  S dl_, cs_dl2_, ci_dl2_;
 };
 
 }  // namespace sph

@@ -1,0 +1,58 @@
+#pragma once
+/// \file
+/// The boundary pass: the density rate of every boundary particle from its fluid neighbours
+/// (and their mirror ghosts), for boundary treatments that evolve density. The per-pair term
+/// is the boundary component's density_rate(BoundaryPair); this file sums it.
+#include <cmath>
+#include <cstddef>
+#include <sph/boundary/concepts.hpp>
+#include <sph/neighbour/cell_grid.hpp>
+#include <sph/solver/pair_loop.hpp>
+
+namespace sph::detail {
+
+/// Writes s.drho for the boundary particles [0, nb). R: interaction radius; mass: particle mass.
+template <class Comp, class Store, std::floating_point S, int D>
+void boundary_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) {
+  const S* fx = s.x[0].data();
+  const S* fy = s.x[1].data();
+  const S* fz = s.x[D - 1].data();
+  const S* fvx = s.v[0].data();
+  const S* fvy = s.v[1].data();
+  const S* fvz = s.v[D - 1].data();
+  const auto& kernel = c.kernel;
+  const auto& boundary = c.boundary;
+  const S r2max = R * R;
+  const std::size_t nb = s.nb, ghost0 = s.nb + s.nf;
+  parallel_over_cells<S>(s.boundary_cells, [&](std::size_t cell, NeighbourBuffer<S>* buffer) {
+    Runs<S, D> runs;
+    const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
+    NeighbourBuffer<S>& buf = *buffer;
+    auto sweep = [&](S& dr) {
+#pragma omp simd reduction(+ : dr)
+      for (int k = 0; k < buf.n; ++k) {
+        const std::size_t j = buf.j[k];
+        const S fac = kernel.grad_factor(std::sqrt(buf.r2[k]));
+        const S vz = D == 3 ? fvz[j] * buf.rz[k] : S(0);
+        // v_ab . r_ab with v_a = 0: boundary particles do not move.
+        const S vr = -(fvx[j] * buf.rx[k] + fvy[j] * buf.ry[k] + vz);
+        dr += boundary.density_rate(BoundaryPair<S>{vr, fac});
+      }
+      buf.n = 0;
+    };
+    for (std::size_t i = s.boundary_bins.begin(cell); i < s.boundary_bins.end(cell); ++i) {
+      S dr = 0;
+      buf.n = 0;
+      for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
+        auto flush = [&] { sweep(dr); };
+        gather_within<S, D>(xi, yi, zi, fx, fy, fz, nb + run.fb, nb + run.fe, r2max, buf, flush);
+        gather_within<S, D>(xi, yi, zi, fx, fy, fz, ghost0 + run.gb, ghost0 + run.ge, r2max, buf,
+                            flush);
+      });
+      sweep(dr);
+      s.drho[i] = mass * dr;
+    }
+  });
+}
+
+}  // namespace sph::detail

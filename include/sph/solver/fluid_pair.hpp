@@ -1,0 +1,155 @@
+#pragma once
+/// \file
+/// The per-pair body of the fluid pass: what one fluid particle a sums over a buffer of packed
+/// neighbours b. Continuity (the seed paper's Eq. 6) and momentum with pressure, viscosity and
+/// SPS stress (Eqs. 8-13), the density diffusion and transport terms of the composed
+/// components, and the quantities the time step and the monitor need. The physics of each term
+/// is the component's (viscosity.terms, density.rate, transport.pair_weight); this file only
+/// sums them, in a loop the compiler vectorises.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <sph/density/concepts.hpp>
+#include <sph/solver/compaction.hpp>
+#include <sph/viscosity/concepts.hpp>
+
+namespace sph::detail {
+
+/// Accumulators of one fluid particle's sums.
+template <std::floating_point S>
+struct FluidSums {
+  S ax = 0, ay = 0, az = 0;
+  S dr = 0;
+  S xx = 0, xy = 0, xz = 0;  ///< transport sum
+  S mu_max = 0;              ///< max |h v_ab . r_ab / (r_ab^2 + eta^2)|, for dt_cv
+  S r2_min = std::numeric_limits<S>::max();
+  S pairs = 0;
+};
+
+/// Raw pointers to the arrays a pair loop reads for neighbour j.
+template <std::floating_point S, int D, int TauSize>
+struct Source {
+  std::array<const S*, D> x, v;
+  const S* rho;
+  const S* pr;
+  std::array<const S*, TauSize> tau;
+};
+
+template <class Store>
+auto source(const Store& s) {
+  using S = typename Store::Vector::Scalar;
+  constexpr int D = int(Store::Vector::RowsAtCompileTime);
+  Source<S, D, Store::tau_size> src{};
+  for (int d = 0; d < D; ++d) {
+    src.x[std::size_t(d)] = s.x[std::size_t(d)].data();
+    src.v[std::size_t(d)] = s.v[std::size_t(d)].data();
+  }
+  src.rho = s.rho.data();
+  src.pr = s.pr.data();
+  if constexpr (Store::has_sps) {
+    for (int k = 0; k < Store::tau_size; ++k)
+      src.tau[std::size_t(k)] = s.tau[std::size_t(k)].data();
+  }
+  return src;
+}
+
+/// Sums of fluid particle i over the packed neighbours in buf. JFluid: the neighbours are
+/// fluid or mirror ghosts (density diffusion and transport apply, SPS stress is read);
+/// otherwise boundary particles. h: smoothing length (eta^2 = 0.01 h^2 in dt_cv's mu).
+template <bool JFluid, class Comp, class Store, class Src, std::floating_point S>
+inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, const Src& src,
+                            const NeighbourBuffer<S>& buf, FluidSums<S>& out) {
+  using ViscosityT = typename Comp::viscosity_type;
+  constexpr int D = int(Store::Vector::RowsAtCompileTime);
+  constexpr int tau_size = Store::tau_size;
+  constexpr bool uses_sps = Store::has_sps;
+  constexpr bool uses_xsph = Store::has_xsph;
+  constexpr bool uses_diffusion = Comp::density_type::diffuses;
+  const S vxi = s.v[0][i], vyi = s.v[1][i], vzi = D == 3 ? s.v[D - 1][i] : S(0);
+  const S rhoi = s.rho[i], pri = s.pr[i];
+  std::array<S, tau_size> taui{};
+  if constexpr (uses_sps) {
+    for (int k = 0; k < tau_size; ++k) taui[std::size_t(k)] = s.tau[std::size_t(k)][i];
+  }
+  const S eta2 = pair_eta2(h);
+  const std::size_t ghost0 = s.nb + s.nf;
+  const auto& kernel = c.kernel;
+  const auto& visc = c.viscosity;
+  const auto& dens = c.density;
+  const auto& transport = c.transport;
+  const S* svx = src.v[0];
+  const S* svy = src.v[1];
+  const S* svz = src.v[D - 1];
+  const S* srho = src.rho;
+  const S* spr = src.pr;
+  S ax = 0, ay = 0, az = 0, dr = 0, xx = 0, xy = 0, xz = 0, mu_max = 0, pairs = 0;
+  S r2_min = std::numeric_limits<S>::max();
+#pragma omp simd reduction(+ : ax, ay, az, dr, xx, xy, xz, pairs) reduction(max : mu_max) \
+    reduction(min : r2_min)
+  for (int k = 0; k < buf.n; ++k) {
+    const std::size_t j = buf.j[k];
+    const S rx = buf.rx[k], ry = buf.ry[k], rz = buf.rz[k], r2 = buf.r2[k];
+    const S r = std::sqrt(r2);
+    const S fac = kernel.grad_factor(r);  // 0 beyond the support: no mask needed
+    const S vx = vxi - svx[j], vy = vyi - svy[j];
+    const S vz = D == 3 ? vzi - svz[j] : S(0);
+    const S vr = vx * rx + vy * ry + vz * rz;
+    const S rhoj = srho[j];
+    dr += fac * vr;
+    S pterm = pri + spr[j];
+    const ViscousTerms<S> vt = visc.terms(PairState<S>{vr, r2, fac, rhoi, rhoj});
+    if constexpr (ViscosityT::has_pi) pterm += vt.pi;
+    S gx = -pterm * fac * rx, gy = -pterm * fac * ry, gz = -pterm * fac * rz;
+    if constexpr (ViscosityT::has_lambda) {
+      gx += vt.lambda * vx;
+      gy += vt.lambda * vy;
+      gz += vt.lambda * vz;
+    }
+    if constexpr (uses_sps) {
+      // (tau_a/rho_a^2 + tau_b/rho_b^2) . grad_a W, tau stored divided by rho^2; boundary
+      // particles carry no SPS stress.
+      std::array<S, tau_size> t = taui;
+      if constexpr (JFluid) {
+        for (int q = 0; q < tau_size; ++q) t[std::size_t(q)] += src.tau[std::size_t(q)][j];
+      }
+      if constexpr (D == 3) {
+        gx += fac * (t[0] * rx + t[3] * ry + t[4] * rz);
+        gy += fac * (t[3] * rx + t[1] * ry + t[5] * rz);
+        gz += fac * (t[4] * rx + t[5] * ry + t[2] * rz);
+      } else {
+        gx += fac * (t[0] * rx + t[2] * ry);
+        gy += fac * (t[2] * rx + t[1] * ry);
+      }
+    }
+    ax += gx;
+    ay += gy;
+    az += gz;
+    if constexpr (uses_diffusion && JFluid) {
+      dr += dens.rate(DiffusionPair<S>{rhoi, rhoj, D == 3 ? rz : ry, r2, fac});
+    }
+    if constexpr (uses_xsph && JFluid) {
+      const S w = transport.pair_weight(kernel.w(r), rhoi, rhoj);
+      xx -= w * vx;
+      xy -= w * vy;
+      xz -= w * vz;
+    }
+    mu_max = std::max(mu_max, std::abs(h * vr / (r2 + eta2)));
+    const bool other = j != i && j < ghost0;  // a particle, not itself or a mirror image
+    r2_min = std::min(r2_min, other ? r2 : std::numeric_limits<S>::max());
+    pairs += other ? S(1) : S(0);
+  }
+  out.ax += ax;
+  out.ay += ay;
+  out.az += az;
+  out.dr += dr;
+  out.xx += xx;
+  out.xy += xy;
+  out.xz += xz;
+  out.mu_max = std::max(out.mu_max, mu_max);
+  out.r2_min = std::min(out.r2_min, r2_min);
+  out.pairs += pairs;
+}
+
+}  // namespace sph::detail

@@ -1,0 +1,111 @@
+#pragma once
+/// \file
+/// The stability monitor's checks after each step (see MonitorSettings): the first failure
+/// found, as a Diagnosis naming the particle, the quantity and the time, or the fluid particles
+/// to remove instead while MonitorSettings::max_excluded allows it.
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <sph/solver/monitor.hpp>
+#include <sph/solver/parameters.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sph::detail {
+
+/// What the checks need to know of the step just taken.
+template <std::floating_point S>
+struct StepFacts {
+  double time;                   ///< time at the end of the step [s]
+  long step;                     ///< steps taken, this one included
+  S dt;                          ///< the step's dt
+  S closest_r2;                  ///< smallest pair distance^2 at the last rate evaluation
+  std::size_t closest_particle;  ///< the fluid particle that has it
+  S skin;                        ///< the neighbour-search skin
+  std::size_t excluded_before;   ///< fluid particles removed in earlier steps
+};
+
+/// Runs the checks over store s. Returns the first failure; otherwise the fluid particles that
+/// failed the density band or left the domain and may be removed are in marked (increasing
+/// indices) and their records in excluded.
+template <class Store, std::floating_point S, int D>
+std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<S, D>& p,
+                                         const StepFacts<S>& f, std::vector<Exclusion>& excluded,
+                                         std::vector<std::size_t>& marked) {
+  const auto& m = p.monitor;
+  auto fail = [&](FailureCheck what, std::size_t i, std::string quantity, double value) {
+    return Diagnosis{f.time, f.step, what, s.id[i], std::move(quantity), value};
+  };
+  excluded.clear();
+  marked.clear();
+  // True if particle i may be removed for this failure (then it is marked and recorded).
+  auto exclude = [&](FailureCheck what, std::size_t i, double value) {
+    if (f.excluded_before + excluded.size() >= m.max_excluded) return false;
+    excluded.push_back(Exclusion{f.time, f.step, what, s.id[i], value});
+    marked.push_back(i);
+    return true;
+  };
+  const S lo = p.rho0 * S(1 - m.density_band), hi = p.rho0 * S(1 + m.density_band);
+  const auto& dom = p.domain;
+  S moved2 = 0;
+  std::size_t farthest = s.nb;
+  for (std::size_t i = 0; i < s.nb + s.nf; ++i) {
+    if (!std::isfinite(s.rho[i])) return fail(FailureCheck::non_finite, i, "density", s.rho[i]);
+    bool removed = false;
+    if (i < s.nb) {
+      // Without a lower bound on wall densities (DynamicBoundary without clamp_suction) a
+      // wall that fluid leaves can reach rho <= 0, where every term that divides by rho_b
+      // is garbage.
+      if (!(s.rho[i] > 0)) {
+        return fail(FailureCheck::density_out_of_band, i, "boundary density", s.rho[i]);
+      }
+      continue;
+    }
+    for (int d = 0; d < D; ++d) {
+      const S xd = s.x[std::size_t(d)][i], vd = s.v[std::size_t(d)][i];
+      if (!std::isfinite(xd)) return fail(FailureCheck::non_finite, i, "position", xd);
+      if (!std::isfinite(vd)) return fail(FailureCheck::non_finite, i, "velocity", vd);
+      const bool periodic = dom.periodic[std::size_t(d)];
+      if (!removed && !periodic && (xd < dom.lo[d] || xd > dom.hi[d])) {
+        if (!exclude(FailureCheck::left_domain, i, xd)) {
+          return fail(FailureCheck::left_domain, i, "position along axis " + std::to_string(d), xd);
+        }
+        removed = true;
+      }
+    }
+    if (removed) continue;
+    if (s.rho[i] < lo || s.rho[i] > hi) {
+      if (!exclude(FailureCheck::density_out_of_band, i, s.rho[i])) {
+        return fail(FailureCheck::density_out_of_band, i, "density", s.rho[i]);
+      }
+      continue;
+    }
+    S d2 = 0;
+    for (int d = 0; d < D; ++d) {
+      const S dd = s.x[std::size_t(d)][i] - s.x_sorted[std::size_t(d)][i - s.nb];
+      d2 += dd * dd;
+    }
+    if (d2 > moved2) {
+      moved2 = d2;
+      farthest = i;
+    }
+  }
+  const S dmin = S(m.min_distance_fraction) * p.dx;
+  if (s.nf > 0 && f.closest_r2 < dmin * dmin) {
+    return fail(FailureCheck::particles_too_close, f.closest_particle, "distance / dx",
+                std::sqrt(f.closest_r2) / p.dx);
+  }
+  if (double(f.dt) < m.min_time_step || !std::isfinite(f.dt)) {
+    return fail(FailureCheck::time_step_collapse, s.nb, "dt", f.dt);
+  }
+  if (4 * moved2 > f.skin * f.skin) {
+    return fail(FailureCheck::moved_beyond_skin, farthest,
+                "displacement since the cell lists were built / (skin / 2)",
+                2 * std::sqrt(moved2) / f.skin);
+  }
+  return std::nullopt;
+}
+
+}  // namespace sph::detail
