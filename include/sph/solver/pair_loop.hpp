@@ -88,4 +88,27 @@ void parallel_over_cells(const std::vector<std::size_t>& cells, F&& f) {
   }
 }
 
+/// Visits every particle j of s (boundary, fluid, mirror ghosts) with |point - x_j| < R:
+/// f(j, point - x_j, |point - x_j|^2). Positions must be within skin/2 of their last sort.
+template <class Store, std::floating_point S, int D, class F>
+void for_each_within(const Store& s, const CellGrid<S, D>& grid, const Vec<S, D>& point, S R,
+                     F&& f) {
+  if (!grid.contains([&](int d) { return point[d]; })) return;
+  const S r2max = R * R;
+  auto visit = [&](const CellBins& bins, std::size_t offset) {
+    grid.for_each_neighbour_run(grid.coords([&](int d) { return point[d]; }),
+                                [&](std::size_t first, std::size_t last, const Vec<S, D>& shift) {
+                                  for (std::size_t k = bins.begin(first); k < bins.end(last); ++k) {
+                                    const std::size_t j = offset + k;
+                                    const Vec<S, D> rij = point - (Store::gather(s.x, j) + shift);
+                                    const S r2 = rij.squaredNorm();
+                                    if (r2 < r2max) f(j, rij, r2);
+                                  }
+                                });
+  };
+  if (s.nb > 0) visit(s.boundary_bins, 0);
+  if (s.nf > 0) visit(s.fluid_bins, s.nb);
+  if (s.ng > 0) visit(s.ghost_bins, s.nb + s.nf);
+}
+
 }  // namespace sph::detail

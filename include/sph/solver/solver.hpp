@@ -33,6 +33,7 @@
 #include <sph/solver/fluid_pass.hpp>
 #include <sph/solver/monitor.hpp>
 #include <sph/solver/parameters.hpp>
+#include <sph/solver/particle_io.hpp>
 #include <sph/solver/particle_store.hpp>
 #include <sph/solver/sps_pass.hpp>
 #include <sph/solver/stability_check.hpp>
@@ -215,17 +216,7 @@ requires(D == 2 || D == 3) &&
       throw checkpoint_error("sph: an unstable run cannot be checkpointed: " + failure_->message());
     }
     w.text(signature());
-    w.value(std::uint64_t(s_.nb));
-    w.value(std::uint64_t(s_.nf));
-    // Boundary and fluid only: mirror ghosts (stored after them) are rebuilt on loading.
-    const std::size_t n = s_.nb + s_.nf;
-    auto first_n = [n](const auto& vec) { return std::span(vec.data(), n); };
-    for (int d = 0; d < D; ++d) {
-      w.values(first_n(s_.x[std::size_t(d)]));
-      w.values(first_n(s_.v[std::size_t(d)]));
-    }
-    w.values(first_n(s_.rho));
-    w.values(first_n(s_.id));
+    detail::write_particles(w, s_);
     w.values(exclusions_);
     w.value(time_);
     w.value(last_dt_);
@@ -241,39 +232,17 @@ requires(D == 2 || D == 3) &&
     static_assert(CheckpointableIntegrator<IntegratorT>,
                   "the integrator must provide save_state/load_state to be checkpointed");
     r.expect_text(signature(), "composition and parameters");
-    const auto nb = r.value<std::uint64_t>("boundary count");
-    const auto nf = r.value<std::uint64_t>("fluid count");
-    if (nb != s_.nb || nf > s_.nf) {
-      throw checkpoint_error("sph: checkpoint has " + std::to_string(nb) + " boundary and " +
-                             std::to_string(nf) + " fluid particles, this run " +
-                             std::to_string(s_.nb) + " and " + std::to_string(s_.nf));
-    }
-    const std::size_t n = s_.nb + std::size_t(nf);
-    std::array<std::vector<S>, D> x, v;
-    std::vector<S> rho;
-    std::vector<std::uint32_t> id;
-    for (int d = 0; d < D; ++d) {
-      r.values(x[std::size_t(d)], n, "positions");
-      r.values(v[std::size_t(d)], n, "velocities");
-    }
-    r.values(rho, n, "densities");
-    r.values(id, n, "particle ids");
+    const auto particles = detail::read_particles(r, s_);
     // one record per fluid particle the checkpointed run removed
     std::vector<Exclusion> exclusions;
-    r.values(exclusions, s_.nf - std::size_t(nf), "exclusions");
+    r.values(exclusions, s_.nf - particles.nf, "exclusions");
     const auto time = r.value<double>("time");
     const auto last_dt = r.value<S>("last time step");
     const auto counters = r.value<SolverCounters>("counters");
     IntegratorT integrator = c_.integrator;
     integrator.load_state(r);
     if (!r.at_end()) throw checkpoint_error("sph: checkpoint has bytes after the solver state");
-    for (int d = 0; d < D; ++d) {
-      std::copy(x[std::size_t(d)].begin(), x[std::size_t(d)].end(), s_.x[std::size_t(d)].begin());
-      std::copy(v[std::size_t(d)].begin(), v[std::size_t(d)].end(), s_.v[std::size_t(d)].begin());
-    }
-    std::copy(rho.begin(), rho.end(), s_.rho.begin());
-    std::copy(id.begin(), id.end(), s_.id.begin());
-    s_.nf = std::size_t(nf);
+    particles.apply(s_);
     exclusions_ = std::move(exclusions);
     time_ = time;
     last_dt_ = last_dt;
@@ -344,23 +313,7 @@ requires(D == 2 || D == 3) &&
   /// Visits every particle j with |x - x_j| < R: f(j, x - x_j, |x - x_j|^2). For probes.
   template <class F>
   void for_each_near(const Vector& point, F&& f) const {
-    if (!grid_.contains([&](int d) { return point[d]; })) return;
-    const S r2max = radius_ * radius_;
-    auto visit = [&](const detail::CellBins& bins, std::size_t offset) {
-      grid_.for_each_neighbour_run(grid_.coords([&](int d) { return point[d]; }),
-                                   [&](std::size_t first, std::size_t last, const Vector& shift) {
-                                     for (std::size_t k = bins.begin(first); k < bins.end(last);
-                                          ++k) {
-                                       const std::size_t j = offset + k;
-                                       const Vector rij = point - (position(j) + shift);
-                                       const S r2 = rij.squaredNorm();
-                                       if (r2 < r2max) f(j, rij, r2);
-                                     }
-                                   });
-    };
-    if (s_.nb > 0) visit(s_.boundary_bins, 0);
-    if (s_.nf > 0) visit(s_.fluid_bins, s_.nb);
-    if (s_.ng > 0) visit(s_.ghost_bins, s_.nb + s_.nf);
+    detail::for_each_within(s_, grid_, point, radius_, f);
   }
 
   /// Memory held per particle, in bytes: every per-particle array of the solver and of its

@@ -1,0 +1,76 @@
+#pragma once
+/// \file
+/// The particle arrays of a checkpoint: what a solver's save_state writes of its particle store
+/// and load_state reads back. Boundary and fluid only; mirror ghosts, rates, pressures and cell
+/// lists are recomputed from these.
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <sph/io/checkpoint.hpp>
+#include <string>
+#include <vector>
+
+namespace sph::detail {
+
+/// Writes the counts, then positions, velocities, densities and ids of [0, nb + nf).
+template <class Store>
+void write_particles(StateWriter& w, const Store& s) {
+  w.value(std::uint64_t(s.nb));
+  w.value(std::uint64_t(s.nf));
+  const std::size_t n = s.nb + s.nf;
+  auto first_n = [n](const auto& vec) { return std::span(vec.data(), n); };
+  for (std::size_t d = 0; d < s.x.size(); ++d) {
+    w.values(first_n(s.x[d]));
+    w.values(first_n(s.v[d]));
+  }
+  w.values(first_n(s.rho));
+  w.values(first_n(s.id));
+}
+
+/// Particle arrays read from a checkpoint, not yet applied.
+template <class Store>
+struct ParticlesRead {
+  std::size_t nf = 0;
+  typename Store::Components x, v;
+  decltype(Store::rho) rho;
+  decltype(Store::id) id;
+
+  /// Copies them into s (sized as at construction: the same boundary, at least nf fluid).
+  void apply(Store& s) const {
+    for (std::size_t d = 0; d < x.size(); ++d) {
+      std::copy(x[d].begin(), x[d].end(), s.x[d].begin());
+      std::copy(v[d].begin(), v[d].end(), s.v[d].begin());
+    }
+    std::copy(rho.begin(), rho.end(), s.rho.begin());
+    std::copy(id.begin(), id.end(), s.id.begin());
+    s.nf = nf;
+  }
+};
+
+/// Reads what write_particles wrote, for a store s with the same boundary particles and at
+/// least as many fluid particles as the checkpoint (fewer are left when particles were
+/// removed); throws checkpoint_error naming what differs. s is not changed.
+template <class Store>
+ParticlesRead<Store> read_particles(StateReader& r, const Store& s) {
+  const auto nb = r.value<std::uint64_t>("boundary count");
+  const auto nf = r.value<std::uint64_t>("fluid count");
+  if (nb != s.nb || nf > s.nf) {
+    throw checkpoint_error("sph: checkpoint has " + std::to_string(nb) + " boundary and " +
+                           std::to_string(nf) + " fluid particles, this run " +
+                           std::to_string(s.nb) + " and " + std::to_string(s.nf));
+  }
+  ParticlesRead<Store> out;
+  out.nf = std::size_t(nf);
+  const std::size_t n = s.nb + out.nf;
+  for (std::size_t d = 0; d < out.x.size(); ++d) {
+    r.values(out.x[d], n, "positions");
+    r.values(out.v[d], n, "velocities");
+  }
+  r.values(out.rho, n, "densities");
+  r.values(out.id, n, "particle ids");
+  return out;
+}
+
+}  // namespace sph::detail
