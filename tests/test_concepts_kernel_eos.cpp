@@ -3,7 +3,6 @@
 
 #include <numbers>
 
-#include "sph/boundary/builders.hpp"
 #include "sph/core/types.hpp"
 #include "sph/eos/concepts.hpp"
 #include "sph/eos/linear.hpp"
@@ -12,6 +11,7 @@
 #include "sph/kernel/cubic_spline.hpp"
 #include "sph/kernel/wendland_c2.hpp"
 #include "sph/kernel/wendland_c4.hpp"
+#include "sph/scene/hydrostatic.hpp"
 
 namespace {
 

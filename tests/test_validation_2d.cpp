@@ -56,14 +56,11 @@ TEST_CASE(
   sph::InitialParticles<S, D> init;
   init.fluid = sph::fill_box(water, dx);
   init.boundary = sph::tank_walls(tank, dx, 3, true);
-  for (const auto& p : init.fluid)
-    init.fluid_density.push_back(sph::hydrostatic_density(eos, g, H, p[1]));
   // The walls start at the hydrostatic density of their depth too (p = 0 above the water), so
   // that the start is close to equilibrium; at rho0 they would have p = 0 under a bottom
   // pressure of rho0 g H, the column would fall onto them and ring (-9 % to +14 % at mid depth
   // in the second half, not damped by alpha = 0.1 within 1 s).
-  for (const auto& p : init.boundary)
-    init.boundary_density.push_back(sph::hydrostatic_density(eos, g, H, std::min(p[1], H)));
+  sph::set_hydrostatic_densities(init, eos, g, H);
 
   sph::SolverParameters<S, D> par;
   par.dx = dx;
@@ -468,14 +465,9 @@ TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Mo
   sph::InitialParticles<S, D> init;
   init.fluid = sph::fill_box(sph::Box<S, D>{{0, 0}, {a, 2 * a}}, dx);
   init.boundary = sph::tank_walls(tank, dx, 3, true);
-  for (const auto& p : init.fluid)
-    init.fluid_density.push_back(sph::hydrostatic_density(eos, g, 2 * a, p[1]));
   // The column stands at rest before the release: the walls under and behind it carry its
   // hydrostatic pressure (the rest of the floor is dry, at rho0).
-  for (const auto& p : init.boundary) {
-    init.boundary_density.push_back(
-        p[0] < a ? sph::hydrostatic_density(eos, g, 2 * a, std::min(p[1], 2 * a)) : rho0);
-  }
+  sph::set_hydrostatic_densities(init, eos, g, 2 * a, [&](const V2& p) { return p[0] < a; });
   sph::SolverParameters<S, D> par;
   par.dx = dx;
   par.h = h;

@@ -5,7 +5,8 @@
 /// \namespace sph
 /// The sph library: smoothing kernels, equations of state, neighbour search, viscosity models,
 /// density treatments, boundary treatments, time integrators, the weakly compressible SPH
-/// solver they are composed into at compile time, and checkpoint and VTK output. Internals
+/// solver they are composed into at compile time, scene builders, probes, and checkpoint and
+/// VTK output. Internals
 /// live in sph::detail and are not part of the API.
 
 /// \mainpage sph API reference
@@ -49,10 +50,15 @@
 #include <sph/integrator/symplectic.hpp>
 #include <sph/boundary/concepts.hpp>
 #include <sph/boundary/dynamic.hpp>
-#include <sph/boundary/builders.hpp>
 #include <sph/solver/monitor.hpp>
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/transport.hpp>
 #include <sph/solver/solver.hpp>
+#include <sph/scene/lattice.hpp>
+#include <sph/scene/walls.hpp>
+#include <sph/scene/hydrostatic.hpp>
+#include <sph/probe/interpolation.hpp>
+#include <sph/probe/gauge.hpp>
+#include <sph/probe/pressure_sensor.hpp>
 #include <sph/io/checkpoint.hpp>
 #include <sph/io/vtk.hpp>

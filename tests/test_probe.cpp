@@ -1,0 +1,112 @@
+/// Probes (include/sph/probe/): Shepard interpolation and the kernel sum on a lattice, the
+/// water height at a gauge in still water, the pressure at a wall sensor.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <optional>
+#include <sph/sph.hpp>
+#include <string>
+
+namespace {
+
+using S = double;
+constexpr int D = 2;
+using V = sph::Vec<S, D>;
+using Kernel = sph::WendlandC2<S, D>;
+using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::ArtificialViscosity<S>,
+                        sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
+
+constexpr S rho0 = 1000, g = 9.81, dx = 0.01, h = 1.3 * dx;
+
+/// A solver (not stepped) over init, in a domain 0.2 m beyond [0, 1]^2.
+Sol make_solver(const sph::InitialParticles<S, D>& init, S c0) {
+  sph::SolverParameters<S, D> par;
+  par.dx = dx;
+  par.h = h;
+  par.rho0 = rho0;
+  par.c0 = c0;
+  par.gravity = V(0, -g);
+  par.domain.lo = V(-0.2, -0.2);
+  par.domain.hi = V(1.2, 1.2);
+  const sph::Tait<S> eos(rho0, c0);
+  return Sol({Kernel(h),
+              eos,
+              sph::ArtificialViscosity<S>(0.1, h, c0),
+              {},
+              {},
+              sph::DynamicBoundary<S>(rho0)},
+             par, init);
+}
+
+/// Still water H deep filling [0, width] of a tank [0, tank_width] (open top, 3 wall layers),
+/// at its hydrostatic density; walls under and beside the water wet.
+Sol still_water(S width, S tank_width, S H) {
+  const S c0 = 10 * std::sqrt(g * H);
+  const sph::Tait<S> eos(rho0, c0);
+  sph::InitialParticles<S, D> init;
+  init.fluid = sph::fill_box(sph::Box<S, D>{V(0, 0), V(width, H)}, dx);
+  init.boundary = sph::tank_walls(sph::Box<S, D>{V(0, 0), V(tank_width, 0.5)}, dx, 3, true);
+  sph::set_hydrostatic_densities(init, eos, g, H, [&](const V& p) { return p[0] < width; });
+  return make_solver(init, c0);
+}
+
+}  // namespace
+
+TEST_CASE("probe: Shepard interpolation reproduces constant and linear fields inside a lattice") {
+  sph::InitialParticles<S, D> init;
+  init.fluid = sph::fill_box(sph::Box<S, D>{V(0, 0), V(0.3, 0.3)}, dx);
+  const Sol s = make_solver(init, 20);
+  auto linear = [](const V& x) { return 1 + 2 * x[0] - 3 * x[1]; };
+  auto field = [&](std::size_t j) { return linear(s.position(j)); };
+  for (const sph::Vec<double, D>& x :
+       {sph::Vec<double, D>(0.15, 0.15), sph::Vec<double, D>(0.1234, 0.0871),
+        sph::Vec<double, D>(0.05, 0.2477)}) {
+    // The kernel sum of a lattice: 1 to within 0.5 % (Wendland C2, h = 1.3 dx).
+    CHECK(sph::fluid_fraction(s, x) == doctest::Approx(1).epsilon(5e-3));
+    const auto one = sph::shepard_interpolation(
+        s, x, [](std::size_t) { return 1.0; }, 0.5);
+    REQUIRE(one);
+    CHECK(*one == doctest::Approx(1).epsilon(1e-14));
+    // A linear field: exact up to the kernel sum's first moment, here below 1 % of |grad f| dx.
+    const auto f = sph::shepard_interpolation(s, x, field, 0.5);
+    REQUIRE(f);
+    CHECK(std::abs(*f - linear(x)) < 1e-2 * std::sqrt(13.0) * dx);
+  }
+  // Outside the water: no fluid in reach, no value.
+  const sph::Vec<double, D> dry(0.6, 0.6);
+  CHECK(sph::fluid_fraction(s, dry) == 0);
+  CHECK_FALSE(sph::shepard_interpolation(s, dry, field, 0.1));
+  CHECK_THROWS_AS(sph::shepard_interpolation(s, dry, field, 2.0), sph::invalid_argument);
+  CHECK_THROWS_AS(sph::fluid_fraction(s, sph::Vec<double, D>(NAN, 0.1)), sph::invalid_argument);
+}
+
+TEST_CASE("probe: a gauge in still water reads its depth, on a dry floor 0") {
+  const S H = 0.3;
+  const Sol s = still_water(0.4, 0.8, H);
+  // The depth the particles stand for: the column's volume per unit width, each particle
+  // m / rho_b = dx^2 rho0 / rho_b (a little less than dx^2 under pressure).
+  const sph::Tait<S> eos(rho0, 10 * std::sqrt(g * H));
+  double volume_depth = 0;
+  for (int k = 0; k < 30; ++k) {
+    volume_depth += dx * rho0 / sph::hydrostatic_density(eos, g, H, (k + 0.5) * dx);
+  }
+  CHECK(volume_depth < H);
+  const double wet = sph::water_height(s, sph::Vec<double, D>(0.2, 0.0), 0.5);
+  CHECK(wet == doctest::Approx(volume_depth).epsilon(1e-3));
+  CHECK(std::abs(wet - H) < dx / 2);
+  CHECK(sph::water_height(s, sph::Vec<double, D>(0.7, 0.0), 0.5) == 0);
+  CHECK_THROWS_AS(sph::water_height(s, sph::Vec<double, D>(0.2, 0.0), -0.1), sph::invalid_argument);
+}
+
+TEST_CASE("probe: a floor sensor under still water reads the hydrostatic pressure") {
+  const S H = 0.3;
+  const Sol s = still_water(0.4, 0.8, H);
+  const sph::Vec<double, D> up(0, 1);
+  // Read one smoothing length above the floor: rho0 g (H - h), within 1 % (the kernel
+  // support there is cut by the floor, which tilts the Shepard weights upwards).
+  const double p = sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), up);
+  CHECK(p == doctest::Approx(rho0 * g * (H - h)).epsilon(0.01));
+  CHECK(sph::wall_pressure(s, sph::Vec<double, D>(0.7, 0.0), up) == 0);  // dry floor
+  CHECK_THROWS_AS(sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), sph::Vec<double, D>(0, 2)),
+                  sph::invalid_argument);
+}
