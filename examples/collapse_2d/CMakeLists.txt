@@ -1,6 +1,6 @@
 # The 2D collapse of a water column against Martin & Moyce (1952): surge-front position.
 add_executable(sph-collapse-2d collapse_2d.cpp)
-target_link_libraries(sph-collapse-2d PRIVATE sph::sph sph_project_flags)
+target_link_libraries(sph-collapse-2d PRIVATE sph::sph sph_project_flags sph_examples_common)
 target_compile_definitions(sph-collapse-2d PRIVATE
   SPH_COLLAPSE_MEASURED="${PROJECT_SOURCE_DIR}/examples/data/martin_moyce1952_surge_front.csv"
   SPH_COLLAPSE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/collapse_2d.gp")

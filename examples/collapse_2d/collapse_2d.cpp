@@ -17,6 +17,10 @@
 #include <utility>
 #include <vector>
 
+#include "common/cli.hpp"
+#include "common/csv.hpp"
+#include "common/output_folder.hpp"
+
 #ifndef SPH_COLLAPSE_MEASURED
 #error "SPH_COLLAPSE_MEASURED must name examples/data/martin_moyce1952_surge_front.csv"
 #endif
@@ -80,14 +84,12 @@ std::optional<Options> parse_options(int argc, char** argv) {
       options.out = text;
       continue;
     }
-    char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    const bool parsed = end != text.c_str() && *end == '\0';
-    if (name == "--per-a" && parsed && value >= 10 && value <= 80 && value == std::floor(value)) {
+    const double value = examples::parse_number(text).value_or(NAN);  // NaN fails every range
+    if (name == "--per-a" && value >= 10 && value <= 80 && value == std::floor(value)) {
       options.per_a = int(value);
-    } else if (name == "--c0-factor" && parsed && value >= 5 && value <= 80) {
+    } else if (name == "--c0-factor" && value >= 5 && value <= 80) {
       options.c0_factor = value;
-    } else if (name == "--t-end" && parsed && value > 0 && value <= 3.4) {
+    } else if (name == "--t-end" && value > 0 && value <= 3.4) {
       options.t_end = value;
     } else {
       std::fprintf(stderr, "bad value for %s: %s\n%s", name.c_str(), text.c_str(), usage);
@@ -104,15 +106,11 @@ struct FrontPoint {
 
 /// The measured front (lines "T,Z" after '#' comments and a header line); empty if unreadable.
 std::vector<FrontPoint> read_measured_front(const std::string& path) {
-  std::ifstream in(path);
   std::vector<FrontPoint> points;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'T') continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream fields(line);
-    FrontPoint p{};
-    if (fields >> p.T >> p.Z) points.push_back(p);
+  try {
+    for (const auto& row : examples::read_csv_rows(path, 2)) points.push_back({row[0], row[1]});
+  } catch (const std::runtime_error&) {
+    points.clear();
   }
   return points;
 }
@@ -180,10 +178,10 @@ int main(int argc, char** argv) {
     std::fputs(usage, stdout);
     return 0;
   }
-  std::error_code error;
-  std::filesystem::create_directories(options->out, error);
-  if (error) {
-    std::fprintf(stderr, "cannot create %s: %s\n", options->out.c_str(), error.message().c_str());
+  try {
+    examples::create_output_folder(options->out);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
     return 1;
   }
   const auto started = std::chrono::steady_clock::now();
@@ -198,15 +196,7 @@ int main(int argc, char** argv) {
   sph::InitialParticles<S, D> init;
   init.fluid = sph::fill_box(sph::Box<S, D>{V(0, 0), V(a, 2 * a)}, dx);
   init.boundary = sph::tank_walls(sph::Box<S, D>{V(0, 0), V(8 * a, 3 * a)}, dx, 3, true);
-  for (const V& p : init.fluid) {
-    init.fluid_density.push_back(sph::hydrostatic_density(eos, gravity, 2 * a, p[1]));
-  }
-  for (const V& p : init.boundary) {
-    const bool wet = p[0] < a;
-    const S height = std::min(p[1], 2 * a);
-    init.boundary_density.push_back(wet ? sph::hydrostatic_density(eos, gravity, 2 * a, height)
-                                        : rest_density);
-  }
+  sph::set_hydrostatic_densities(init, eos, gravity, 2 * a, [&](const V& p) { return p[0] < a; });
 
   sph::SolverParameters<S, D> par;
   par.dx = dx;

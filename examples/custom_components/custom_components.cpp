@@ -111,7 +111,7 @@ class SecondOrderAcousticEos {
 
   /// Inverse of pressure() on the branch through rho0: s = 2 P / (1 + sqrt(1 + 2 (B/A) P)),
   /// P = p / (rho0 c0^2). Makes the class an sph::InvertibleEquationOfState, which
-  /// sph::hydrostatic_density asks for; the solver does not need it.
+  /// sph::set_hydrostatic_densities asks for; the solver does not need it.
   S density(S p) const {
     const S scaled = p / stiffness_;
     const S root = S(1) + S(2) * nonlinearity_ * scaled;
@@ -212,14 +212,9 @@ std::array<S, report_times.size()> collapse_fronts(const K& kernel, const E& eos
   sph::InitialParticles<S, D> init;
   init.fluid = sph::fill_box(sph::Box<S, D>{V(0, 0), V(column_width, column_height)}, dx);
   init.boundary = sph::tank_walls(sph::Box<S, D>{V(0, 0), V(0.4, 0.3)}, dx, 3, true);
-  for (const V& p : init.fluid) {
-    init.fluid_density.push_back(sph::hydrostatic_density(eos, gravity, column_height, p[1]));
-  }
-  for (const V& p : init.boundary) {
-    const bool wet = p[0] < column_width && p[1] < column_height;
-    init.boundary_density.push_back(
-        wet ? sph::hydrostatic_density(eos, gravity, column_height, p[1]) : rest_density);
-  }
+  sph::set_hydrostatic_densities(init, eos, gravity, column_height, [](const V& p) {
+    return p[0] < column_width && p[1] < column_height;
+  });
   sph::SolverParameters<S, D> par;
   par.dx = dx;
   par.h = kernel.h();

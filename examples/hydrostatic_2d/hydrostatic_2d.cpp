@@ -12,6 +12,8 @@
 #include <sph/sph.hpp>
 #include <string>
 
+#include "common/cli.hpp"
+
 namespace {
 
 using S = double;
@@ -62,12 +64,10 @@ std::optional<Options> parse_options(int argc, char** argv) {
       std::fprintf(stderr, "unknown option or missing value: %s\n%s", name.c_str(), usage);
       return std::nullopt;
     }
-    char* end = nullptr;
-    const double value = std::strtod(argv[++k], &end);
-    const bool parsed = end != argv[k] && *end == '\0';
-    if (name == "--t-end" && parsed && value >= 0.1 && value <= 10) {
+    const double value = examples::parse_number(argv[++k]).value_or(NAN);  // NaN fails every range
+    if (name == "--t-end" && value >= 0.1 && value <= 10) {
       options.t_end = value;
-    } else if (name == "--dx" && parsed && value >= 0.005 && value <= 0.05) {
+    } else if (name == "--dx" && value >= 0.005 && value <= 0.05) {
       options.dx = value;
     } else {
       std::fprintf(stderr, "bad value for %s: %s\n%s", name.c_str(), argv[k], usage);
@@ -160,13 +160,7 @@ int main(int argc, char** argv) {
   sph::InitialParticles<S, D> init;
   init.fluid = sph::fill_box(sph::Box<S, D>{V(0, 0), V(tank_width, water_depth)}, dx);
   init.boundary = sph::tank_walls(tank, dx, 3, /*open_top=*/true);
-  for (const V& p : init.fluid) {
-    init.fluid_density.push_back(sph::hydrostatic_density(eos, gravity, water_depth, p[1]));
-  }
-  for (const V& p : init.boundary) {
-    const S height = std::min(p[1], water_depth);
-    init.boundary_density.push_back(sph::hydrostatic_density(eos, gravity, water_depth, height));
-  }
+  sph::set_hydrostatic_densities(init, eos, gravity, water_depth);
 
   sph::SolverParameters<S, D> par;
   par.dx = dx;
