@@ -1,6 +1,9 @@
 find_package(tomlplusplus REQUIRED)  # Debian: libtomlplusplus-dev (scene files)
+find_package(CLI11 2.1 CONFIG REQUIRED)  # Debian: libcli11-dev (the command line)
+find_package(nlohmann_json 3.2 CONFIG REQUIRED)  # Debian: nlohmann-json3-dev (run.json)
 add_executable(sph-dambreak main.cpp run_predictor_corrector.cpp run_verlet.cpp run_symplectic.cpp)
-target_link_libraries(sph-dambreak PRIVATE sph::sph sph_project_flags tomlplusplus::tomlplusplus)
+target_link_libraries(sph-dambreak PRIVATE sph::sph sph_project_flags sph_examples_common
+  tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(sph-dambreak PRIVATE
   SPH_DAMBREAK_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

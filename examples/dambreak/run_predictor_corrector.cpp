@@ -1,5 +1,5 @@
 // Compositions with the predictor-corrector integrator.
-#include "dambreak.hpp"
+#include "run.hpp"
 
 namespace dambreak {
 RunResult run_predictor_corrector(const Options& o) {

@@ -1,5 +1,5 @@
 // Compositions with the symplectic integrator.
-#include "dambreak.hpp"
+#include "run.hpp"
 
 namespace dambreak {
 RunResult run_symplectic(const Options& o) {

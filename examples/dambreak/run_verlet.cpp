@@ -1,5 +1,5 @@
 // Compositions with the verlet integrator.
-#include "dambreak.hpp"
+#include "run.hpp"
 
 namespace dambreak {
 RunResult run_verlet(const Options& o) {

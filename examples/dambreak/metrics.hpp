@@ -1,0 +1,122 @@
+#pragma once
+// The metrics of a run against the measured series: NRMSE of the water heights, arrival times
+// and the pressure peak (the MARIN scene's H2, H4 and P1).
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "common/csv.hpp"
+#include "scene.hpp"
+
+namespace dambreak {
+
+/// Time series of several probes: t and one column of values per probe.
+struct Series {
+  std::vector<double> t;
+  std::vector<std::vector<double>> columns;
+};
+
+/// Measured series: a CSV whose first column is t [s] and whose next columns are the probes
+/// the scene's [measured] columns name, in that order; lines starting with '#' or a letter
+/// (a header) are skipped.
+inline Series read_measured(const std::string& path, std::size_t columns) {
+  Series s;
+  s.columns.resize(columns);
+  for (const auto& row : examples::read_csv_rows(path, columns + 1)) {
+    s.t.push_back(row[0]);
+    for (std::size_t k = 0; k < columns; ++k) s.columns[k].push_back(row[k + 1]);
+  }
+  return s;
+}
+
+/// Linear interpolation of (t, v) at time x (clamped at the ends).
+inline double interpolate(const std::vector<double>& t, const std::vector<double>& v, double x) {
+  if (t.empty()) return NAN;
+  if (x <= t.front()) return v.front();
+  if (x >= t.back()) return v.back();
+  const auto it = std::upper_bound(t.begin(), t.end(), x);
+  const std::size_t k = std::size_t(it - t.begin());
+  const double f = (x - t[k - 1]) / (t[k] - t[k - 1]);
+  return v[k - 1] + f * (v[k] - v[k - 1]);
+}
+
+/// The first t <= t_end at which v exceeds level (NaN if none).
+inline double first_time_above(const std::vector<double>& t, const std::vector<double>& v,
+                               double level, double t_end) {
+  for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
+    if (v[k] > level) return t[k];
+  }
+  return NAN;
+}
+
+/// The result of one run against the measured series; NaN where not computed.
+struct Metrics {
+  double nrmse_h2 = NAN, nrmse_h4 = NAN, h2_arrival = NAN;
+  double p1_peak = NAN, p1_peak_time = NAN, p1_arrival = NAN;
+  double measured_h2_arrival = NAN, measured_p1_peak = NAN, measured_p1_peak_time = NAN,
+         measured_p1_arrival = NAN;
+};
+
+/// Metrics over [0, t_end] (t_end: the time the run reached); the simulated series is
+/// interpolated at the measured instants, with no time shift (t = 0 is the door release in
+/// both). They need gauges named H2 and H4 and a sensor named P1 with measured columns (the
+/// MARIN scene); any that is missing stays NaN (null in run.json).
+inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const Series& meas,
+                               double t_end, const Scene& sc) {
+  Metrics m;
+  auto index_of = [](const auto& probes, const std::string& name) {
+    for (std::size_t k = 0; k < probes.size(); ++k) {
+      if (probes[k].name == name) return int(k);
+    }
+    return -1;
+  };
+  auto measured_column = [&](const std::string& name) {
+    for (std::size_t k = 0; k < sc.measured_columns.size(); ++k) {
+      if (sc.measured_columns[k] == name && k < meas.columns.size()) return int(k);
+    }
+    return -1;
+  };
+  auto nrmse = [&](int sim_col, int meas_col) {
+    double sum = 0;
+    long n = 0;
+    for (std::size_t k = 0; k < meas.t.size() && meas.t[k] <= t_end; ++k) {
+      const double d = interpolate(sim_h.t, sim_h.columns[std::size_t(sim_col)], meas.t[k]) -
+                       meas.columns[std::size_t(meas_col)][k];
+      sum += d * d;
+      ++n;
+    }
+    return n ? std::sqrt(sum / double(n)) / sc.water_depth() : NAN;
+  };
+  const int h2 = index_of(sc.gauges, "H2"), h4 = index_of(sc.gauges, "H4");
+  const int p1 = index_of(sc.sensors, "P1");
+  const int mh2 = measured_column("H2"), mh4 = measured_column("H4"), mp1 = measured_column("P1");
+  if (!sim_h.t.empty()) {
+    if (h2 >= 0 && mh2 >= 0) m.nrmse_h2 = nrmse(h2, mh2);
+    if (h4 >= 0 && mh4 >= 0) m.nrmse_h4 = nrmse(h4, mh4);
+    if (h2 >= 0)
+      m.h2_arrival = first_time_above(sim_h.t, sim_h.columns[std::size_t(h2)], 0.02, t_end);
+  }
+  if (mh2 >= 0)
+    m.measured_h2_arrival = first_time_above(meas.t, meas.columns[std::size_t(mh2)], 0.02, t_end);
+  auto peak = [&](const std::vector<double>& t, const std::vector<double>& v, double& value,
+                  double& when) {
+    for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
+      if (std::isnan(value) || v[k] > value) {
+        value = v[k];
+        when = t[k];
+      }
+    }
+  };
+  if (!sim_p.t.empty() && p1 >= 0) {
+    peak(sim_p.t, sim_p.columns[std::size_t(p1)], m.p1_peak, m.p1_peak_time);
+    m.p1_arrival = first_time_above(sim_p.t, sim_p.columns[std::size_t(p1)], 1000, t_end);
+  }
+  if (mp1 >= 0) {
+    peak(meas.t, meas.columns[std::size_t(mp1)], m.measured_p1_peak, m.measured_p1_peak_time);
+    m.measured_p1_arrival = first_time_above(meas.t, meas.columns[std::size_t(mp1)], 1000, t_end);
+  }
+  return m;
+}
+
+}  // namespace dambreak

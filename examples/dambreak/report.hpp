@@ -1,0 +1,147 @@
+#pragma once
+// What a run reports: its result, run.json (written with nlohmann/json) and the summary it
+// prints.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sph/sph.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "metrics.hpp"
+#include "options.hpp"
+
+namespace dambreak {
+
+/// The result of one run, as run.json reports it.
+struct RunResult {
+  std::string composition;
+  std::string status = "completed";
+  std::string diagnosis;
+  double failure_time = NAN;
+  double dx = 0, h = 0, c0 = 0;
+  std::size_t fluid = 0, boundary = 0;
+  long steps = 0;
+  double simulated_time = 0;
+  double wall_seconds = 0;
+  double particle_steps_per_second = 0;
+  double bytes_per_particle = 0;
+  long mls_fallbacks = 0;
+  std::vector<sph::Exclusion> exclusions;  // fluid particles removed (--exclude-max)
+  double closest_approach = NAN, closest_approach_time = NAN;
+  int threads = 1;
+  std::string checkpoint;  // the last checkpoint written ("" if none)
+  Metrics metrics;
+};
+
+/// A number as the study tables write it: 9 significant digits, "null" when not finite.
+inline std::string text_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os << std::setprecision(9) << v;
+  return os.str();
+}
+
+/// A number for run.json as text_number writes it: 9 significant digits, an integer where
+/// that text is one (as "%.9g" gives "412", not "412.0"), null when not finite.
+inline nlohmann::ordered_json json_number(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  const std::string text = text_number(v);
+  if (text.find_first_not_of("-0123456789") == std::string::npos) return std::stoll(text);
+  return std::strtod(text.c_str(), nullptr);
+}
+
+/// A string for run.json, null when empty.
+inline nlohmann::ordered_json json_text_or_null(const std::string& s) {
+  if (s.empty()) return nullptr;
+  return s;
+}
+
+/// run.json: the composition, the resolution, the particle counts, the run's progress and
+/// speed, the removed particles, its status and the metrics, keys in this order.
+inline void write_run_json(const std::filesystem::path& path, const Options& o,
+                           const RunResult& r) {
+  using Json = nlohmann::ordered_json;
+  const auto& m = r.metrics;
+  Json exclusions = Json::array();
+  for (const sph::Exclusion& e : r.exclusions) {
+    exclusions.push_back({{"t", json_number(e.time)},
+                          {"step", e.step},
+                          {"particle", e.particle},
+                          {"check", sph::to_string(e.check)},
+                          {"value", json_number(e.value)}});
+  }
+  Json run;
+  run["composition"] = {
+      {"case", o.case_number},    {"integrator", o.integrator}, {"filter", o.filter},
+      {"viscosity", o.viscosity}, {"kernel", o.kernel},         {"xsph", 0.5},
+      {"boundary", "dynamic"},    {"scalar", "float"},          {"half", o.half}};
+  run["dx"] = json_number(r.dx);
+  run["h"] = json_number(r.h);
+  run["c0"] = json_number(r.c0);
+  run["courant"] = json_number(o.courant);
+  run["particles"] = {
+      {"fluid", r.fluid}, {"boundary", r.boundary}, {"total", r.fluid + r.boundary}};
+  run["t_end"] = json_number(o.t_end);
+  run["simulated_time"] = json_number(r.simulated_time);
+  run["steps"] = r.steps;
+  run["wall_seconds"] = json_number(r.wall_seconds);
+  run["particle_steps_per_second"] = json_number(r.particle_steps_per_second);
+  run["bytes_per_particle"] = json_number(r.bytes_per_particle);
+  run["mls_fallbacks"] = r.mls_fallbacks;
+  run["excluded"] = r.exclusions.size();
+  run["exclusions"] = exclusions;
+  run["closest_approach_over_dx"] = json_number(r.closest_approach);
+  run["closest_approach_time"] = json_number(r.closest_approach_time);
+  run["threads"] = r.threads;
+  run["resumed_from"] = json_text_or_null(o.resume);
+  run["checkpoint"] = json_text_or_null(r.checkpoint);
+  run["status"] = r.status;
+  run["diagnosis"] = json_text_or_null(r.diagnosis);
+  run["failure_time"] = json_number(r.failure_time);
+  run["metrics"] = {
+      {"alignment",
+       "no time shift; t = 0 is the door release; simulated series interpolated linearly at "
+       "the measured instants"},
+      {"nrmse_h2", json_number(m.nrmse_h2)},
+      {"nrmse_h4", json_number(m.nrmse_h4)},
+      {"h2_first_above_2cm", json_number(m.h2_arrival)},
+      {"measured_h2_first_above_2cm", json_number(m.measured_h2_arrival)},
+      {"p1_peak", json_number(m.p1_peak)},
+      {"p1_peak_time", json_number(m.p1_peak_time)},
+      {"p1_first_above_1kPa", json_number(m.p1_arrival)},
+      {"measured_p1_peak", json_number(m.measured_p1_peak)},
+      {"measured_p1_peak_time", json_number(m.measured_p1_peak_time)},
+      {"measured_p1_first_above_1kPa", json_number(m.measured_p1_arrival)}};
+  std::ofstream(path) << run.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+}
+
+/// The summary of a run on standard output.
+inline void print_result(const Options& o, const RunResult& r) {
+  const auto& m = r.metrics;
+  std::cout << composition_name(o) << ": " << r.status << " after " << r.simulated_time << " s, "
+            << r.steps << " steps, " << r.fluid << " fluid + " << r.boundary
+            << " boundary particles, wall " << r.wall_seconds << " s, "
+            << r.particle_steps_per_second << " particle-steps/s\n";
+  if (!r.diagnosis.empty()) std::cout << "  diagnosis: " << r.diagnosis << "\n";
+  if (!r.exclusions.empty()) {
+    const sph::Exclusion& e = r.exclusions.front();
+    std::cout << "  removed " << r.exclusions.size() << " fluid particles (--exclude-max "
+              << o.exclude_max << "), the first at t = " << e.time << " s: particle " << e.particle
+              << ", " << sph::to_string(e.check) << ", value " << e.value << "\n";
+  }
+  std::cout << "  NRMSE H2 " << m.nrmse_h2 << ", H4 " << m.nrmse_h4 << "; H2 > 2 cm at "
+            << m.h2_arrival << " s (measured " << m.measured_h2_arrival << "); P1 peak "
+            << m.p1_peak << " Pa at " << m.p1_peak_time << " s (measured " << m.measured_p1_peak
+            << " at " << m.measured_p1_peak_time << "), > 1 kPa at " << m.p1_arrival
+            << " s (measured " << m.measured_p1_arrival << ")\n"
+            << "  outputs in " << o.out << "\n";
+}
+
+}  // namespace dambreak

@@ -1,0 +1,261 @@
+#pragma once
+// The run of one composition over a scene: the time loop with its samples, snapshots,
+// checkpoints, progress line and signal handling, and the dispatch of the run-time choice of
+// components to a compile-time solver type.
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <sph/sph.hpp>
+#include <string>
+
+#include "common/output_folder.hpp"
+#include "metrics.hpp"
+#include "options.hpp"
+#include "recording.hpp"
+#include "report.hpp"
+#include "setup.hpp"
+
+namespace dambreak {
+
+/// Set by the SIGINT/SIGTERM handler (main.cpp); the run loop polls it after every step. A
+/// signal handler can only reach a global, so this is the program's one piece of global state.
+inline volatile std::sig_atomic_t stop_requested = 0;
+
+inline std::string format_duration(double seconds) {
+  const long s = long(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+/// When the next outputs are due, and the wall time of the runs before a resumed checkpoint:
+/// the part of a checkpoint that is the run loop's.
+struct Schedule {
+  double next_sample = 0, next_vtk = 0, next_checkpoint = 0;
+  int vtk_index = 0;        // of the next snapshot
+  double earlier_wall = 0;  // wall time of the runs before the checkpoint resumed
+
+  void save(sph::StateWriter& w, double wall) const {
+    w.value(next_sample);
+    w.value(next_vtk);
+    w.value(next_checkpoint);
+    w.value(vtk_index);
+    w.value(earlier_wall + wall);
+  }
+  void read(sph::StateReader& in) {
+    next_sample = in.value<double>("next sample time");
+    next_vtk = in.value<double>("next snapshot time");
+    next_checkpoint = in.value<double>("next checkpoint time");
+    vtk_index = in.value<int>("snapshot index");
+    earlier_wall = in.value<double>("wall time");
+  }
+};
+
+/// Runs the scene with a composed solver type; writes gauges.csv, pressure.csv, run.json
+/// and, with vtk_every > 0, particles_*.vtu indexed by particles.pvd into o.out.
+template <class Solver, class MakeComponents>
+RunResult run_scene(const Options& o, MakeComponents&& make_components) {
+  namespace fs = std::filesystem;
+  examples::create_output_folder(o.out);
+  const S dx = S(o.dx), h = S(o.h_over_dx * o.dx);
+  const Scene& sc = o.scene;
+  const S c0 = S(sc.sound_speed());
+  const sph::Tait<S> eos(S(sc.rho0), c0);
+  // Support radius 2h plus the solver's default skin, h max(0.1, 0.6 courant).
+  const S reach = h * (S(2) + std::max(S(0.1), S(0.6) * S(o.courant)));
+  Solver solver(make_components(h, dx, c0, eos), solver_parameters(o, dx, h, c0),
+                scene_particles(sc, dx, eos, o.half ? reach : S(0)));
+
+  RunResult r;
+  r.dx = o.dx;
+  r.h = double(h);
+  r.c0 = double(c0);
+  r.fluid = solver.fluid_count();
+  r.boundary = solver.boundary_count();
+  r.threads = o.threads;
+
+  const fs::path checkpoint_path = fs::path(o.out) / checkpoint_name;
+  Recorder rec(o);
+  Schedule when;
+  when.next_checkpoint = o.checkpoint_every;
+  long earlier_steps = 0;
+  if (o.resume.empty()) {
+    rec.start();
+  } else {
+    // Everything is read and checked before any output is touched.
+    const std::string payload = sph::read_checkpoint_file(o.resume);
+    sph::StateReader in(payload);
+    in.expect_text(checkpoint_kind, "kind");
+    in.expect_text(scene_signature(o), "scene");
+    in.text("run settings");
+    when.read(in);
+    if (o.checkpoint_every > 0 && when.next_checkpoint <= 0) {
+      when.next_checkpoint = o.checkpoint_every;
+    }
+    rec.read(in);
+    solver.load_state(in);
+    earlier_steps = solver.counters().steps;
+    rec.reopen(o.resume);
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const double t_start = solver.time();
+  auto last_print = t0;
+  auto observe = [&](const Solver& s) {
+    if (s.time() >= when.next_sample) {
+      rec.sample(s);
+      when.next_sample += o.sample_every;
+    }
+    if (o.vtk_every > 0 && s.time() >= when.next_vtk) {
+      rec.snapshot(s, when.vtk_index++);
+      when.next_vtk += o.vtk_every;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (o.progress && now - last_print > std::chrono::milliseconds(500)) {
+      last_print = now;
+      const double wall = std::chrono::duration<double>(now - t0).count();
+      const double rate = double(s.counters().steps - earlier_steps) * double(s.size()) / wall;
+      const double eta = wall * (o.t_end - s.time()) / std::max(s.time() - t_start, 1e-9);
+      std::fprintf(stderr, "\r  t = %.3f / %.3f s   steps %ld   %.3g particle-steps/s   left %s ",
+                   s.time(), o.t_end, s.counters().steps, rate, format_duration(eta).c_str());
+      std::fflush(stderr);
+    }
+  };
+  auto save_checkpoint = [&](const Solver& s) {
+    sph::StateWriter w;
+    w.text(checkpoint_kind);
+    w.text(scene_signature(o));
+    w.text(run_settings(o));
+    when.save(w, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    rec.save(w);
+    s.save_state(w);
+    sph::write_checkpoint_file(checkpoint_path, w.bytes());
+    r.checkpoint = checkpoint_path.string();
+  };
+
+  if (o.resume.empty()) observe(solver);
+  std::optional<sph::Diagnosis> fail;
+  bool interrupted = false;
+  while (solver.time() < o.t_end && solver.counters().steps < o.max_steps) {
+    fail = solver.step();
+    observe(solver);
+    if (fail) break;
+    if (o.checkpoint_every > 0 && solver.time() >= when.next_checkpoint) {
+      when.next_checkpoint += o.checkpoint_every;
+      save_checkpoint(solver);
+    }
+    if (stop_requested) {
+      interrupted = true;
+      break;
+    }
+  }
+  if (interrupted) {
+    // The state after the last complete step, from which --resume continues bit for bit.
+    save_checkpoint(solver);
+  } else {
+    if (!fail && o.checkpoint_every > 0) save_checkpoint(solver);
+    // The final state, unless the last step's observation already recorded it.
+    if (rec.sample_before(solver.time())) rec.sample(solver);
+    if (o.vtk_every > 0 && rec.snapshot_before(solver.time())) {
+      rec.snapshot(solver, when.vtk_index++);
+    }
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_seconds = when.earlier_wall + wall;
+  r.steps = solver.counters().steps;
+  r.simulated_time = solver.time();
+  r.particle_steps_per_second = double(r.steps - earlier_steps) * double(solver.size()) / wall;
+  r.bytes_per_particle = solver.bytes_per_particle();
+  r.mls_fallbacks = solver.counters().mls_fallbacks;
+  r.exclusions = solver.exclusions();
+  r.closest_approach = solver.counters().closest_approach;
+  r.closest_approach_time = solver.counters().closest_approach_time;
+  if (fail) {
+    r.status = "unstable";
+    r.diagnosis = fail->message();
+    r.failure_time = fail->time;
+  } else if (interrupted) {
+    r.status = "interrupted";
+    r.diagnosis = "stopped by a signal at t = " + std::to_string(solver.time()) +
+                  " s; continue with --resume " + checkpoint_path.string();
+  }
+  rec.flush();
+  try {
+    // An unstable run is compared only over the time it reached.
+    const Series measured = sc.measured_file.empty()
+                                ? Series{}
+                                : read_measured(sc.measured_file, sc.measured_columns.size());
+    r.metrics = compute_metrics(rec.heights(), rec.pressures(), measured,
+                                std::min(o.t_end, r.simulated_time), sc);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warning: %s; metrics not computed\n", e.what());
+  }
+  write_run_json(fs::path(o.out) / "run.json", o, r);
+  return r;
+}
+
+// One function per integrator, each in its own translation unit so they compile in parallel.
+RunResult run_predictor_corrector(const Options& o);
+RunResult run_verlet(const Options& o);
+RunResult run_symplectic(const Options& o);
+
+/// Dispatches the run-time choice of filter, viscosity and kernel to a compile-time
+/// composition for integrator I.
+template <template <class, int> class I, class Integrator>
+RunResult run_with_integrator(const Options& o, Integrator integrator) {
+  auto with_kernel = [&]<class K>(K*) -> RunResult {
+    auto with_visc = [&]<class V>(V*) -> RunResult {
+      auto with_filter = [&]<class F>(F*) -> RunResult {
+        using Solver = sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, sph::DynamicBoundary<S>,
+                                   sph::Xsph<S>>;
+        return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
+          V visc = [&] {
+            if constexpr (V::uses_sps) {
+              return V(S(o.scene.nu), h, dx);
+            } else {
+              return V(S(o.alpha), h, c0);
+            }
+          }();
+          F filter = [&] {
+            if constexpr (F::diffuses) {
+              return F(S(0.1), h, c0, S(o.scene.rho0), S(o.scene.g));
+            } else if constexpr (F::reinitialises) {
+              return F(30);
+            } else {
+              return F{};
+            }
+          }();
+          return typename Solver::ComponentsType{K(h),
+                                                 eos,
+                                                 visc,
+                                                 filter,
+                                                 integrator,
+                                                 sph::DynamicBoundary<S>(S(o.scene.rho0)),
+                                                 sph::Xsph<S>(S(0.5))};
+        });
+      };
+      if (o.filter == "mls") return with_filter(static_cast<sph::MlsFilter*>(nullptr));
+      if (o.filter == "delta-sph") return with_filter(static_cast<sph::DeltaSph<S>*>(nullptr));
+      return with_filter(static_cast<sph::NoDensityTreatment*>(nullptr));
+    };
+    if (o.viscosity == "laminar+sps") {
+      return with_visc(static_cast<sph::LaminarSpsViscosity<S>*>(nullptr));
+    }
+    return with_visc(static_cast<sph::ArtificialViscosity<S>*>(nullptr));
+  };
+  if (o.kernel == "cubic") return with_kernel(static_cast<sph::CubicSpline<S, D>*>(nullptr));
+  return with_kernel(static_cast<sph::WendlandC2<S, D>*>(nullptr));
+}
+
+/// Runs o with the solver of its integrator (and filter, viscosity and kernel).
+inline RunResult run(const Options& o) {
+  if (o.integrator == "predictor-corrector") return run_predictor_corrector(o);
+  if (o.integrator == "verlet") return run_verlet(o);
+  return run_symplectic(o);
+}
+
+}  // namespace dambreak

@@ -1,0 +1,101 @@
+#pragma once
+// From a scene to the solver's input: the particles of the tank, its obstacles and the water
+// column at rest, and the solver parameters of a run.
+#include <algorithm>
+#include <cmath>
+#include <sph/sph.hpp>
+
+#include "options.hpp"
+#include "scene.hpp"
+
+namespace dambreak {
+
+using S = float;
+constexpr int D = 3;
+using Vector = sph::Vec<S, D>;
+
+/// Fluid and boundary particles of a scene at spacing dx: the tank's floor and walls (open
+/// top) and the obstacles, each wall_layers layers of dynamic boundary particles, and the water
+/// column at its hydrostatic density. With half_reach > 0 only the half y < width/2 is kept:
+/// fluid below the symmetry plane, and boundary particles up to half_reach beyond it, which see
+/// the fluid's mirror images.
+inline sph::InitialParticles<S, D> scene_particles(const Scene& sc, S dx, const sph::Tait<S>& eos,
+                                                   S half_reach = 0) {
+  auto vec = [](const Point& p) { return Vector(S(p[0]), S(p[1]), S(p[2])); };
+  sph::InitialParticles<S, D> init;
+  const sph::Box<S, D> tank{Vector(0, 0, 0), vec(sc.tank)};
+  sph::Box<S, D> water{vec(sc.water_min), vec(sc.water_max)};
+  const S depth = S(sc.water_depth()), g = S(sc.g);
+  if (half_reach > 0) {
+    // The half's fluid lattice is anchored at the plane, rows at y = w/2 - (k + 1/2) dx, so
+    // that a row and its mirror image are dx apart across the plane.
+    const S plane = S(sc.tank[1] / 2);
+    const S rows = std::floor((plane - water.lo[1]) / dx + S(1e-4));
+    water.lo[1] = plane - rows * dx;
+    water.hi[1] = plane;
+  }
+  init.fluid = sph::fill_box(water, dx);
+  init.boundary = sph::tank_walls(tank, dx, sc.wall_layers, true);
+  for (const auto& o : sc.obstacles) {
+    const auto box =
+        sph::box_obstacle(sph::Box<S, D>{vec(o.min), vec(o.max)}, dx, sc.wall_layers, true);
+    init.boundary.insert(init.boundary.end(), box.begin(), box.end());
+  }
+  if (half_reach > 0) {
+    const S plane = S(sc.tank[1] / 2);
+    std::erase_if(init.boundary, [&](const Vector& p) { return p[1] > plane + half_reach; });
+  }
+  // Walls beside the still water start at its hydrostatic density, so the reservoir is at rest:
+  // the water's box, widened by the wall thickness on each side where it touches the tank.
+  Point lo = sc.water_min, hi = sc.water_max;
+  const double wall = (sc.wall_layers + 1) * double(dx);
+  for (std::size_t k = 0; k < 2; ++k) {
+    if (lo[k] <= 0) lo[k] = -wall;
+    if (hi[k] >= sc.tank[k]) hi[k] = sc.tank[k] + wall;
+  }
+  sph::set_hydrostatic_densities(init, eos, g, depth, [&](const Vector& p) {
+    return p[0] > S(lo[0]) && p[0] < S(hi[0]) && p[1] > S(lo[1]) && p[1] < S(hi[1]) && p[2] < depth;
+  });
+  return init;
+}
+
+/// Spacing that gives about `particles` particles in total (fluid + boundary), by bisection.
+inline double dx_for_particles(const Scene& sc, double particles) {
+  const sph::Tait<S> eos(S(sc.rho0), S(sc.sound_speed()));
+  double lo = 0.004, hi = 0.2;
+  for (int it = 0; it < 30; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    const auto init = scene_particles(sc, S(mid), eos);
+    const double n = double(init.fluid.size() + init.boundary.size());
+    (n > particles ? lo : hi) = mid;
+  }
+  return std::sqrt(lo * hi);
+}
+
+/// The solver parameters of a run at spacing dx and smoothing length h: the scene's fluid,
+/// the monitor's limits, a domain 4 h beyond the tank (1.6 times its height, for splashes)
+/// and, with --half, the symmetry plane y = width/2.
+inline sph::SolverParameters<S, D> solver_parameters(const Options& o, S dx, S h, S c0) {
+  const Scene& sc = o.scene;
+  sph::SolverParameters<S, D> par;
+  par.dx = dx;
+  par.h = h;
+  par.rho0 = S(sc.rho0);
+  par.c0 = c0;
+  par.gravity = Vector(0, 0, S(-sc.g));
+  par.courant = S(o.courant);
+  par.monitor.min_distance_fraction = o.min_distance;
+  par.monitor.density_band = o.density_band;
+  par.monitor.max_excluded = std::size_t(o.exclude_max);
+  const S margin = S(4) * h;
+  par.domain.lo = Vector(-margin, -margin, -margin);
+  par.domain.hi = Vector(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
+  if (o.half) {
+    par.domain.hi[1] = S(sc.tank[1] / 2) + margin;
+    par.symmetry_axis = 1;
+    par.symmetry_position = S(sc.tank[1] / 2);
+  }
+  return par;
+}
+
+}  // namespace dambreak

@@ -1,0 +1,158 @@
+#pragma once
+// The dam-break studies over many runs: every case (and the delta-SPH variants) at several
+// spacings, and the largest stable Courant number of each case.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/output_folder.hpp"
+#include "options.hpp"
+#include "report.hpp"
+#include "run.hpp"
+
+namespace dambreak {
+
+/// Runs the seed paper's cases (and, with_delta, the delta-SPH variant of each integrator and
+/// viscosity) at every spacing of dxs; writes study.csv and study.md in base.out, a folder per
+/// run below it. Returns the exit status: 0, or 4 when a signal interrupted a run.
+inline int study(Options base, const std::vector<double>& dxs, const std::vector<int>& cases,
+                 bool with_delta) {
+  namespace fs = std::filesystem;
+  const std::string root = base.out;
+  examples::create_output_folder(root);
+  std::ofstream csv(fs::path(root) / "study.csv");
+  std::ofstream md(fs::path(root) / "study.md");
+  csv << "case,integrator,filter,viscosity,dx,particles,status,failure_time,wall_seconds,"
+         "particle_steps_per_second,nrmse_h2,nrmse_h4,h2_arrival,p1_peak,p1_peak_time,"
+         "p1_arrival,closest_approach_over_dx,out\n";
+  md << "| case | composition | dx | particles | status (t fail) | wall s | particle-steps/s | "
+        "NRMSE H2 | NRMSE H4 | H2>2cm s | P1 peak Pa | P1 peak s | P1>1kPa s | closest/dx |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (double dx : dxs) {
+    std::vector<Options> runs;
+    for (int n : cases) {
+      Options o = base;
+      apply_case(o, n);
+      runs.push_back(o);
+    }
+    if (with_delta) {
+      for (const char* integ : {"predictor-corrector", "verlet", "symplectic"}) {
+        for (const char* visc : {"artificial", "laminar+sps"}) {
+          Options o = base;
+          o.case_number = 0;
+          o.integrator = integ;
+          o.filter = "delta-sph";
+          o.viscosity = visc;
+          runs.push_back(o);
+        }
+      }
+    }
+    for (auto& o : runs) {
+      o.dx = dx;
+      std::ostringstream dir;
+      dir << root << "/dx" << dx << "/"
+          << (o.case_number ? "case" + std::to_string(o.case_number)
+                            : o.integrator + "_" + o.filter + "_" +
+                                  (o.viscosity == "artificial" ? "art" : "sps"));
+      o.out = dir.str();
+      std::cerr << "[study] dx = " << dx << ": " << composition_name(o) << "\n";
+      const RunResult r = run(o);
+      print_result(o, r);
+      const auto& m = r.metrics;
+      auto num = [](double v) { return text_number(v); };
+      csv << o.case_number << ',' << o.integrator << ',' << o.filter << ',' << o.viscosity << ','
+          << dx << ',' << r.fluid + r.boundary << ',' << r.status << ',' << num(r.failure_time)
+          << ',' << r.wall_seconds << ',' << r.particle_steps_per_second << ',' << num(m.nrmse_h2)
+          << ',' << num(m.nrmse_h4) << ',' << num(m.h2_arrival) << ',' << num(m.p1_peak) << ','
+          << num(m.p1_peak_time) << ',' << num(m.p1_arrival) << ',' << num(r.closest_approach)
+          << ',' << o.out << '\n';
+      csv.flush();
+      std::ostringstream status;
+      status << r.status;
+      if (r.status != "completed") status << " (" << r.failure_time << " s)";
+      if (!r.exclusions.empty()) status << ", " << r.exclusions.size() << " particles removed";
+      md << "| " << (o.case_number ? std::to_string(o.case_number) : "-") << " | "
+         << composition_name(o) << " | " << dx << " | " << r.fluid + r.boundary << " | "
+         << status.str() << " | " << std::setprecision(4) << r.wall_seconds << " | "
+         << std::setprecision(3) << r.particle_steps_per_second << " | " << num(m.nrmse_h2) << " | "
+         << num(m.nrmse_h4) << " | " << num(m.h2_arrival) << " | " << num(m.p1_peak) << " | "
+         << num(m.p1_peak_time) << " | " << num(m.p1_arrival) << " | " << num(r.closest_approach)
+         << " |\n";
+      md.flush();
+      if (r.status == "interrupted") {
+        std::cerr << "[study] interrupted: " << r.diagnosis << "\n";
+        return 4;
+      }
+    }
+  }
+  std::cout << "study written to " << root << "/study.csv and study.md\n";
+  return 0;
+}
+
+/// Largest Courant number in [0.05, 1] that runs base.t_end without the monitor firing,
+/// for each of the 12 cases, by bisection.
+inline int stability(Options base) {
+  namespace fs = std::filesystem;
+  const std::string root = base.out;
+  examples::create_output_folder(root);
+  std::ofstream csv(fs::path(root) / "stability.csv");
+  std::ofstream md(fs::path(root) / "stability.md");
+  csv << "case,integrator,filter,viscosity,dx,t_end,max_stable_courant,first_unstable_courant,"
+         "diagnosis\n";
+  md << "| case | composition | largest stable Courant | smallest unstable tried | diagnosis there "
+        "|\n"
+     << "|---|---|---|---|---|\n";
+  for (int n = 1; n <= 12; ++n) {
+    Options o = base;
+    apply_case(o, n);
+    o.progress = false;
+    auto stable = [&](double courant, std::string& diagnosis) {
+      Options t = o;
+      t.courant = courant;
+      t.out = root + "/runs/case" + std::to_string(n);
+      const RunResult r = run(t);
+      std::cerr << "[stability] case " << n << " C = " << courant << ": " << r.status << "\n";
+      diagnosis = r.diagnosis;
+      return r.status == "completed";
+    };
+    std::string diag, unstable_diag;
+    double lo = 0, hi = 1;
+    if (stable(1.0, diag)) {
+      lo = 1;
+      hi = NAN;
+    } else {
+      unstable_diag = diag;
+      if (stable(0.05, diag)) {
+        lo = 0.05;
+        for (int it = 0; it < 6; ++it) {
+          const double mid = (lo + hi) / 2;
+          if (stable(mid, diag)) {
+            lo = mid;
+          } else {
+            hi = mid;
+            unstable_diag = diag;
+          }
+        }
+      } else {
+        hi = 0.05;
+        unstable_diag = diag;
+      }
+    }
+    auto num = [](double v) { return text_number(v); };
+    csv << n << ',' << o.integrator << ',' << o.filter << ',' << o.viscosity << ',' << o.dx << ','
+        << o.t_end << ',' << num(lo) << ',' << num(hi) << ",\"" << unstable_diag << "\"\n";
+    md << "| " << n << " | " << composition_name(o) << " | " << (lo > 0 ? num(lo) : "< 0.05")
+       << " | " << num(hi) << " | " << unstable_diag << " |\n";
+    csv.flush();
+    md.flush();
+  }
+  std::cout << "stability written to " << root << "/stability.csv and stability.md\n";
+  return 0;
+}
+
+}  // namespace dambreak
