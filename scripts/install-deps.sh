@@ -13,6 +13,8 @@ PACKAGES=(
   libbenchmark-dev  # bench/
   libnanoflann-dev  # k-d tree neighbour search
   libtomlplusplus-dev  # scene files of the dam-break example
+  libcli11-dev      # command line of the dam-break example (CLI11, header-only)
+  nlohmann-json3-dev  # run.json of the dam-break example (nlohmann/json, header-only)
   python3
   python3-numpy
   python3-vtk9      # reading the VTK output in validation scripts
