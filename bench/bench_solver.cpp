@@ -48,7 +48,7 @@
 #endif
 
 // The scene builder of the example and its MARIN scene file (examples/dambreak/marin.toml).
-#include "../examples/dambreak/dambreak.hpp"
+#include "../examples/dambreak/setup.hpp"
 
 namespace {
 
