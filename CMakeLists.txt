@@ -19,6 +19,12 @@ option(SPH_SANITIZE "Build tests and examples with AddressSanitizer and Undefine
 if(SPH_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# Included with add_subdirectory by a project without a build type: the solver's loops would
+# compile at -O0 (about 9 times slower) without a word.
+if(NOT SPH_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  message(WARNING "sph: CMAKE_BUILD_TYPE is empty, so the solver compiles without optimisation "
+                  "(about 9x slower); configure with -DCMAKE_BUILD_TYPE=Release")
+endif()
 
 # Must come before the target uses CMAKE_INSTALL_INCLUDEDIR.
 include(GNUInstallDirs)

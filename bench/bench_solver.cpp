@@ -134,9 +134,9 @@ Solver* make_solver(double dx_d) {
   par.domain.hi = Vector(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
   Visc visc = [&] {
     if constexpr (Visc::uses_sps) {
-      return Visc(S(1e-6), h, dx);
+      return Visc({.nu0 = S(1e-6), .h = h, .dl = dx});
     } else {
-      return Visc(S(0.1), h, c0);
+      return Visc({.alpha = S(0.1), .h = h, .c0 = c0});
     }
   }();
   Transport transport = [] {

@@ -67,15 +67,15 @@ typename Sol::ComponentsType components(const Numbers<typename Sol::scalar_type>
 
 template <class S>
 sph::ArtificialViscosity<S> artificial(const Numbers<S>& n) {
-  return sph::ArtificialViscosity<S>(S(0.1), n.h, n.c0);
+  return sph::ArtificialViscosity<S>({.alpha = S(0.1), .h = n.h, .c0 = n.c0});
 }
 template <class S>
 sph::LaminarViscosity<S> laminar(const Numbers<S>& n) {
-  return sph::LaminarViscosity<S>(n.nu, n.h);
+  return sph::LaminarViscosity<S>({.nu0 = n.nu, .h = n.h});
 }
 template <class S>
 sph::LaminarSpsViscosity<S> laminar_sps(const Numbers<S>& n) {
-  return sph::LaminarSpsViscosity<S>(n.nu, n.h, n.dx);
+  return sph::LaminarSpsViscosity<S>({.nu0 = n.nu, .h = n.h, .dl = n.dx});
 }
 
 /// A lattice block of side count^D at spacing dx from origin, each particle moved by up to

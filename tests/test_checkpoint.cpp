@@ -111,7 +111,7 @@ void continues_bit_for_bit(const Scene& scene) {
 }  // namespace
 
 TEST_CASE("checkpoint: a resumed run continues bit for bit") {
-  const sph::ArtificialViscosity<S> art(S(0.1), S(0.013), S(20));
+  const sph::ArtificialViscosity<S> art({.alpha = S(0.1), .h = S(0.013), .c0 = S(20)});
   SUBCASE("symplectic, no filter") {
     continues_bit_for_bit(Column(sph::NoDensityTreatment{}, sph::Symplectic<S, D>(), art));
   }
@@ -122,7 +122,7 @@ TEST_CASE("checkpoint: a resumed run continues bit for bit") {
     continues_bit_for_bit(Column(sph::NoDensityTreatment{}, sph::Verlet<S, D>(7), art));
   }
   SUBCASE("Verlet with laminar + SPS and MLS") {
-    const sph::LaminarSpsViscosity<S> sps(S(1e-6), S(0.013), S(0.01));
+    const sph::LaminarSpsViscosity<S> sps({.nu0 = S(1e-6), .h = S(0.013), .dl = S(0.01)});
     continues_bit_for_bit(Column(sph::MlsFilter(5), sph::Verlet<S, D>(7), sps));
   }
 }
@@ -130,7 +130,7 @@ TEST_CASE("checkpoint: a resumed run continues bit for bit") {
 TEST_CASE("checkpoint: a run that removed fluid particles resumes bit for bit") {
   // Verlet keeps v^{n-1} and rho^{n-1} per particle: removing a particle must remove its history.
   sph_test::SingleThread one;
-  const sph::ArtificialViscosity<S> art(S(0.1), S(0.013), S(20));
+  const sph::ArtificialViscosity<S> art({.alpha = S(0.1), .h = S(0.013), .c0 = S(20)});
   Column scene(sph::NoDensityTreatment{}, sph::Verlet<S, D>(7), art);
   scene.par.monitor.max_excluded = 2;
   // The same poke in both runs: after 5 steps one fluid particle gets a density far outside the
@@ -173,7 +173,7 @@ TEST_CASE("checkpoint: a run that removed fluid particles resumes bit for bit") 
 }
 
 TEST_CASE("checkpoint: damaged or foreign files are refused before anything is read") {
-  const sph::ArtificialViscosity<S> art(S(0.1), S(0.013), S(20));
+  const sph::ArtificialViscosity<S> art({.alpha = S(0.1), .h = S(0.013), .c0 = S(20)});
   const Column scene(sph::NoDensityTreatment{}, sph::Verlet<S, D>(7), art);
   auto s = scene.make();
   steps(s, 3);
@@ -251,7 +251,7 @@ TEST_CASE("checkpoint: damaged or foreign files are refused before anything is r
 }
 
 TEST_CASE("checkpoint: an unstable run is not checkpointed") {
-  const sph::ArtificialViscosity<S> art(S(0.1), S(0.013), S(20));
+  const sph::ArtificialViscosity<S> art({.alpha = S(0.1), .h = S(0.013), .c0 = S(20)});
   Column scene(sph::NoDensityTreatment{}, sph::Symplectic<S, D>(), art);
   scene.par.monitor.density_band = 1e-6;  // the first step leaves this band
   auto s = scene.make();

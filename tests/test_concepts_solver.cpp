@@ -91,7 +91,7 @@ struct EveryStepShepardUser {
     s.volume_w += p.volume * p.w;
   }
   template <int D>
-  sph::FilteredDensity density(const Sums<D>& s) const {
+  sph::FilteredDensity density(const Sums<D>& s, double) const {
     return {s.mass_w / s.volume_w};
   }
 };
@@ -107,10 +107,10 @@ struct ThreeDimensionalFilter {
     double mass_w = 0;
   };
   void add(Sums<3>& s, const sph::FilterPair<3>& p) const { s.mass_w += p.mass * p.w; }
-  sph::FilteredDensity density(const Sums<3>& s) const { return {s.mass_w}; }
+  sph::FilteredDensity density(const Sums<3>& s, double) const { return {s.mass_w}; }
 };
 
-/// period() and sums, but no density(sums).
+/// period() and sums, but no density(sums, rho).
 struct FilterWithoutDensity {
   static constexpr bool reinitialises = true;
   static constexpr bool diffuses = false;
@@ -167,7 +167,7 @@ static_assert(sph::DensityFilter<EveryStepShepardUser, 3>,
 static_assert(sph::DensityFilter<ThreeDimensionalFilter, 3> &&
                   !sph::DensityFilter<ThreeDimensionalFilter, 2>,
               "a filter with 3D sums only is a 3D filter only");
-static_assert(!sph::DensityFilter<FilterWithoutDensity, 3>, "a filter needs density(sums)");
+static_assert(!sph::DensityFilter<FilterWithoutDensity, 3>, "a filter needs density(sums, rho)");
 static_assert(sph::DensityDiffusion<DiffusionUser>,
               "a user diffusion term must model DensityDiffusion");
 static_assert(!sph::DensityTreatment<DensityWithoutName>, "name is required");
@@ -420,6 +420,38 @@ static_assert(LibrarySolver3f::uses_sps && !LibrarySolver3f::uses_xsph, "SPS and
 static_assert(UserSolver::uses_diffusion && UserSolver::uses_xsph,
               "user diffusion and transport are seen");
 
+// ---- what one solver needs of each family: KernelFor, ViscosityFor, DensityTreatmentFor,
+// IntegratorFor; TransportTerm and DensityEvolvingBoundary ----
+
+static_assert(sph::KernelFor<K2, double, 2>, "a 2D double kernel fits a 2D double solver");
+static_assert(!sph::KernelFor<sph::WendlandC2<double, 3>, double, 2>,
+              "a 3D kernel does not fit a 2D solver");
+static_assert(!sph::KernelFor<sph::WendlandC2<float, 2>, double, 2>,
+              "a float kernel does not fit a double solver");
+static_assert(sph::ViscosityFor<sph::LaminarSpsViscosity<double>, 3> &&
+                  sph::ViscosityFor<InviscidUser, 2>,
+              "SPS and plain viscosities fit");
+static_assert(!sph::ViscosityFor<ViscosityWithoutNu, 2>, "a non-Viscosity does not fit");
+static_assert(sph::DensityTreatmentFor<EveryStepShepardUser, 2> &&
+                  sph::DensityTreatmentFor<DiffusionUser, 3> &&
+                  sph::DensityTreatmentFor<PlainDensityUser, 2>,
+              "a filter, a diffusion term and no treatment fit");
+static_assert(!sph::DensityTreatmentFor<ThreeDimensionalFilter, 2> &&
+                  !sph::DensityTreatmentFor<DiffusionWrongPrecision, 2>,
+              "a filter without 2D sums, or a diffusion of the wrong precision, does not fit");
+static_assert(sph::IntegratorFor<EulerUser<double, 2>, double, 2> &&
+                  sph::IntegratorFor<sph::Verlet<float, 3>, float, 3>,
+              "user and library integrators fit");
+static_assert(!sph::IntegratorFor<IntegratorWrongStep, double, 2> &&
+                  !sph::IntegratorFor<IntegratorWithoutStorage, double, 2>,
+              "an integrator that misses the contract does not fit");
+static_assert(sph::TransportTerm<QuarterXsphUser> && !sph::TransportTerm<TransportWithoutDrift> &&
+                  !sph::TransportTerm<sph::NoXsph>,
+              "TransportTerm asks for scalar_type, pair_weight and drift");
+static_assert(sph::DensityEvolvingBoundary<HalfRateBoundaryUser> &&
+                  !sph::DensityEvolvingBoundary<EvolvingBoundaryWithoutRate>,
+              "DensityEvolvingBoundary asks for density_rate");
+
 /// Whether Solver<double, 2, ...> accepts these components (its constraints hold).
 template <class Visc, class Dens, class Bound, class Transport>
 concept SolverAccepts = requires {
@@ -444,7 +476,7 @@ static_assert(
 static_assert(!SolverAccepts<InviscidUser, ThreeDimensionalFilter, FrozenBoundaryUser, sph::NoXsph>,
               "a 3D-only filter is rejected by a 2D solver");
 static_assert(!SolverAccepts<InviscidUser, FilterWithoutDensity, FrozenBoundaryUser, sph::NoXsph>,
-              "a filter without density(sums) is rejected");
+              "a filter without density(sums, rho) is rejected");
 static_assert(
     !SolverAccepts<InviscidUser, PlainDensityUser, EvolvingBoundaryWithoutRate, sph::NoXsph>,
     "a density-evolving boundary without density_rate() is rejected");
@@ -520,13 +552,13 @@ TEST_CASE("concepts: a user filter, boundary and transport plug in without solve
   using Integ = sph::Symplectic<S, 2>;
   sph::Solver<S, 2, K2, sph::Tait<S>, Visc, EveryStepShepardUser, Integ, HalfRateBoundaryUser,
               QuarterXsphUser>
-      user({K2(h), sph::Tait<S>(1000, c0), Visc(0.1, h, c0), EveryStepShepardUser{}, Integ{},
-            HalfRateBoundaryUser{}, QuarterXsphUser{}},
+      user({K2(h), sph::Tait<S>(1000, c0), Visc({.alpha = 0.1, .h = h, .c0 = c0}),
+            EveryStepShepardUser{}, Integ{}, HalfRateBoundaryUser{}, QuarterXsphUser{}},
            par, init);
   sph::Solver<S, 2, K2, sph::Tait<S>, Visc, sph::ShepardFilter, Integ, HalfRateBoundaryUser,
               QuarterXsphUser>
-      library({K2(h), sph::Tait<S>(1000, c0), Visc(0.1, h, c0), sph::ShepardFilter(1), Integ{},
-               HalfRateBoundaryUser{}, QuarterXsphUser{}},
+      library({K2(h), sph::Tait<S>(1000, c0), Visc({.alpha = 0.1, .h = h, .c0 = c0}),
+               sph::ShepardFilter(1), Integ{}, HalfRateBoundaryUser{}, QuarterXsphUser{}},
               par, init);
   for (int k = 0; k < 5; ++k) {
     REQUIRE(!user.step());

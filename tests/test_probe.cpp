@@ -31,7 +31,7 @@ Sol make_solver(const sph::InitialParticles<S, D>& init, S c0) {
   const sph::Tait<S> eos(rho0, c0);
   return Sol({Kernel(h),
               eos,
-              sph::ArtificialViscosity<S>(0.1, h, c0),
+              sph::ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0}),
               {},
               {},
               sph::DynamicBoundary<S>(rho0)},

@@ -278,7 +278,8 @@ void loops_vs_reference() {
   SUBCASE("artificial viscosity + delta-SPH") {
     WallScene<S, D> sc(19);
     using Sol = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::DeltaSph<S>>;
-    const sph::DeltaSph<S> delta(S(0.1), sc.n.h, sc.n.c0, S(rho0), S(sc.g));
+    const sph::DeltaSph<S> delta(
+        {.delta = S(0.1), .h = sc.n.h, .c0 = sc.n.c0, .rho0 = S(rho0), .g = S(sc.g)});
     Sol s(components<Sol>(sc.n, artificial(sc.n), delta), sc.par, sc.init);
     randomise_boundary_density(s, 20);
     Terms t;

@@ -75,7 +75,7 @@ TEST_CASE(
                           sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
   Sol solver({Kernel(h),
               eos,
-              sph::ArtificialViscosity<S>(0.1, h, c0),
+              sph::ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0}),
               {},
               {},
               sph::DynamicBoundary<S>(rho0)},
@@ -235,7 +235,7 @@ struct Poiseuille {
     par.domain.periodic = {true, false};
     return Sol({Kernel(h),
                 sph::Tait<S>(rho0, c0),
-                sph::LaminarViscosity<S>(nu, h),
+                sph::LaminarViscosity<S>({.nu0 = nu, .h = h}),
                 {},
                 {},
                 sph::DynamicBoundary<S>(rho0)},
@@ -483,7 +483,7 @@ TEST_CASE("validation 2D: surge front of a collapsing column against Martin & Mo
                   sph::Symplectic<S, D>, sph::DynamicBoundary<S>, sph::Xsph<S>>;
   Sol solver({Kernel(h),
               eos,
-              sph::ArtificialViscosity<S>(0.1, h, c0),
+              sph::ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0}),
               {},
               {},
               sph::DynamicBoundary<S>(rho0),

@@ -209,8 +209,9 @@ int main(int argc, char** argv) {
   par.domain.hi = V(8 * a + margin, 5 * a);
 
   CollapseSolver solver(
-      {Kernel(h), eos, sph::ArtificialViscosity<S>(0.1, h, c0), sph::NoDensityTreatment{},
-       sph::Symplectic<S, D>{}, sph::DynamicBoundary<S>(rest_density), sph::Xsph<S>(0.5)},
+      {Kernel(h), eos, sph::ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0}),
+       sph::NoDensityTreatment{}, sph::Symplectic<S, D>{}, sph::DynamicBoundary<S>(rest_density),
+       sph::Xsph<S>(0.5)},
       par, init);
 
   // The front every 5 steps (about 0.006 in T at the default a/20).

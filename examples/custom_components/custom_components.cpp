@@ -1,139 +1,26 @@
-// custom_components: a smoothing kernel and an equation of state written outside the library,
-// checked against its concepts (sph::Kernel, sph::EquationOfState) and plugged into sph::Solver
-// for a small 2D column collapse, run beside the same scene with the library's Wendland C2 and
-// Tait. Building with -DSPH_SHOW_CONCEPT_ERROR adds a kernel that misses the concept, to show
-// the compiler's diagnostic (quoted in docs/examples.md).
+// custom_components: components written outside the library, one per family, each checked
+// against its concept and plugged into sph::Solver without a change to the library: a smoothing
+// kernel (quintic_spline.hpp), an equation of state (acoustic_eos.hpp), a density filter
+// (bulk_shepard_filter.hpp), a transport correction (volume_xsph.hpp) and a boundary treatment
+// (capped_wall.hpp). A small 2D column collapse runs with the user kernel and EOS, with the
+// library's Wendland C2 and Tait, and with the library's kernel and EOS but the user filter,
+// transport and walls. Building with -DSPH_SHOW_CONCEPT_ERROR adds a kernel that misses the
+// concept, to show the compiler's diagnostic (quoted in docs/examples.md).
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <concepts>
 #include <cstdio>
-#include <numbers>
 #include <sph/sph.hpp>
 #include <stdexcept>
 
+#include "acoustic_eos.hpp"
+#include "bulk_shepard_filter.hpp"
+#include "capped_wall.hpp"
+#include "quintic_spline.hpp"
+#include "volume_xsph.hpp"
+
 namespace {
-
-/// Quintic spline kernel (Morris 1996, PhD thesis, Monash University; Morris, Fox & Zhu 1997,
-/// J. Comput. Phys. 136:214), support radius 3 h, q = r / h, x_+ = max(x, 0):
-///
-///   W(r, h) = alpha_D [(3 - q)_+^5 - 6 (2 - q)_+^5 + 15 (1 - q)_+^5],
-///   alpha_1 = 1 / (120 h),  alpha_2 = 7 / (478 pi h^2),  alpha_3 = 1 / (120 pi h^3),
-///
-/// the normalisations making the integral of W over R^D exactly 1.
-template <std::floating_point S, int D>
-requires sph::SupportedDimension<D>
-class QuinticSpline {
- public:
-  using scalar_type = S;
-  static constexpr int dimension = D;
-
-  explicit QuinticSpline(S h) : h_(h), inv_h_(S(1) / h), alpha_(normalisation(h)) {
-    if (!(h > 0) || !std::isfinite(h)) throw std::invalid_argument("QuinticSpline: h must be > 0");
-  }
-
-  S h() const noexcept { return h_; }
-  /// 3 h.
-  S support_radius() const noexcept { return S(3) * h_; }
-
-  /// W(r, h); exactly 0 for r >= 3 h.
-  S w(S r) const noexcept {
-    const S q = r * inv_h_;
-    const S t3 = std::max(S(3) - q, S(0)), t2 = std::max(S(2) - q, S(0)),
-            t1 = std::max(S(1) - q, S(0));
-    return alpha_ * (fifth(t3) - S(6) * fifth(t2) + S(15) * fifth(t1));
-  }
-
-  /// (dW/dr) / r = alpha_D / (h^2 q) [-5 (3 - q)_+^4 + 30 (2 - q)_+^4 - 75 (1 - q)_+^4]. For
-  /// q < 1 the bracket divided by q is the polynomial -120 + 120 q^2 - 50 q^3 (the constant
-  /// terms cancel), finite at r = 0; for q >= 1 the (1 - q) term is 0. A select, not a branch.
-  S grad_factor(S r) const noexcept {
-    const S q = r * inv_h_;
-    const S t3 = std::max(S(3) - q, S(0)), t2 = std::max(S(2) - q, S(0));
-    const S inner = S(-120) + q * q * (S(120) - S(50) * q);
-    const S outer = (S(-5) * fourth(t3) + S(30) * fourth(t2)) / std::max(q, S(1));
-    return alpha_ * inv_h_ * inv_h_ * (q < S(1) ? inner : outer);
-  }
-
- private:
-  static S fourth(S x) noexcept { return (x * x) * (x * x); }
-  static S fifth(S x) noexcept { return fourth(x) * x; }
-  static S normalisation(S h) noexcept {
-    constexpr S pi = std::numbers::pi_v<S>;
-    if constexpr (D == 1) {
-      return S(1) / (S(120) * h);
-    } else if constexpr (D == 2) {
-      return S(7) / (S(478) * pi * h * h);
-    } else {
-      return S(1) / (S(120) * pi * h * h * h);
-    }
-  }
-
-  S h_;
-  S inv_h_;
-  S alpha_;
-};
-
-/// Second-order acoustic equation of state with the nonlinearity parameter B/A (Beyer 1960,
-/// J. Acoust. Soc. Am. 32:719; Hamilton & Blackstock 1998, Nonlinear Acoustics, ch. 2), the
-/// Taylor expansion of any barotropic law about rho0 to second order, s = (rho - rho0) / rho0:
-///
-///   p(rho) = rho0 c0^2 [s + (B/A) s^2 / 2],   c(rho) = sqrt(dp/drho) = c0 sqrt(1 + (B/A) s).
-///
-/// B/A = 0 is the linear law, B/A = gamma - 1 = 6 matches Tait (gamma = 7) to second order,
-/// and water at 20 C has B/A = 5.0 (Beyer 1960).
-template <std::floating_point S>
-class SecondOrderAcousticEos {
- public:
-  using scalar_type = S;
-
-  SecondOrderAcousticEos(S rho0, S c0, S nonlinearity)
-      : rho0_(rho0), c0_(c0), nonlinearity_(nonlinearity), stiffness_(rho0 * c0 * c0) {
-    if (!(rho0 > 0) || !(c0 > 0) || !(nonlinearity >= 0) || !std::isfinite(rho0 * c0 * c0)) {
-      throw std::invalid_argument("SecondOrderAcousticEos: need rho0 > 0, c0 > 0, B/A >= 0");
-    }
-  }
-
-  /// p(rho) = rho0 c0^2 [s + (B/A) s^2 / 2].
-  S pressure(S rho) const noexcept {
-    const S s = (rho - rho0_) / rho0_;
-    return stiffness_ * s * (S(1) + S(0.5) * nonlinearity_ * s);
-  }
-
-  /// c(rho) = c0 sqrt(1 + (B/A) s); 0 below s = -1 / (B/A), where the law has its minimum
-  /// pressure (far outside the few percent of weakly compressible flow).
-  S sound_speed(S rho) const noexcept {
-    const S s = (rho - rho0_) / rho0_;
-    return c0_ * std::sqrt(std::max(S(1) + nonlinearity_ * s, S(0)));
-  }
-
-  S rest_density() const noexcept { return rho0_; }
-
-  /// Inverse of pressure() on the branch through rho0: s = 2 P / (1 + sqrt(1 + 2 (B/A) P)),
-  /// P = p / (rho0 c0^2). Makes the class an sph::InvertibleEquationOfState, which
-  /// sph::set_hydrostatic_densities asks for; the solver does not need it.
-  S density(S p) const {
-    const S scaled = p / stiffness_;
-    const S root = S(1) + S(2) * nonlinearity_ * scaled;
-    if (!(root >= 0)) throw std::invalid_argument("SecondOrderAcousticEos: p below the minimum");
-    return rho0_ * (S(1) + S(2) * scaled / (S(1) + std::sqrt(root)));
-  }
-
- private:
-  S rho0_;
-  S c0_;
-  S nonlinearity_;
-  S stiffness_;
-};
-
-static_assert(sph::Kernel<QuinticSpline<double, 2>>, "QuinticSpline<double, 2> is an sph::Kernel");
-static_assert(sph::Kernel<QuinticSpline<float, 3>>, "QuinticSpline<float, 3> is an sph::Kernel");
-static_assert(sph::EquationOfState<SecondOrderAcousticEos<double>>,
-              "SecondOrderAcousticEos<double> is an sph::EquationOfState");
-static_assert(sph::EquationOfState<SecondOrderAcousticEos<float>>,
-              "SecondOrderAcousticEos<float> is an sph::EquationOfState");
-static_assert(sph::InvertibleEquationOfState<SecondOrderAcousticEos<double>>,
-              "SecondOrderAcousticEos<double> can start a scene at hydrostatic density");
 
 #ifdef SPH_SHOW_CONCEPT_ERROR
 /// Deliberately NOT a kernel, compiled only with -DSPH_SHOW_CONCEPT_ERROR to show the compiler's
@@ -202,13 +89,17 @@ S gradient_mismatch(const K& kernel) {
 
 /// The water column of docs/solver.md (section 4.1), 0.1 m x 0.2 m, collapsing in a tank
 /// 0.4 m x 0.3 m with three wall layers (the quintic spline reaches 3 h = 3 dx): the largest
-/// fluid x [m] at each of report_times, with the given kernel and equation of state
-/// (Symplectic, artificial viscosity alpha = 0.1, XSPH epsilon = 0.5, dynamic boundaries). A
-/// failure of the stability monitor is printed and the remaining fronts are 0.
-template <sph::Kernel K, sph::EquationOfState E>
-std::array<S, report_times.size()> collapse_fronts(const K& kernel, const E& eos, S c0) {
-  using ColumnSolver = sph::Solver<S, D, K, E, sph::ArtificialViscosity<S>, sph::NoDensityTreatment,
-                                   sph::Symplectic<S, D>, sph::DynamicBoundary<S>, sph::Xsph<S>>;
+/// fluid x [m] at each of report_times, with the given kernel, equation of state, density
+/// treatment, boundary and transport (Symplectic, artificial viscosity alpha = 0.1). A failure
+/// of the stability monitor is printed and the remaining fronts are 0.
+template <sph::Kernel K, sph::EquationOfState E, class Density = sph::NoDensityTreatment,
+          class Boundary = sph::DynamicBoundary<S>, class Transport = sph::Xsph<S>>
+std::array<S, report_times.size()> collapse_fronts(const K& kernel, const E& eos, S c0,
+                                                   Density density = {},
+                                                   Boundary boundary = Boundary(rest_density),
+                                                   Transport transport = Transport(0.5)) {
+  using ColumnSolver = sph::Solver<S, D, K, E, sph::ArtificialViscosity<S>, Density,
+                                   sph::Symplectic<S, D>, Boundary, Transport>;
   sph::InitialParticles<S, D> init;
   init.fluid = sph::fill_box(sph::Box<S, D>{V(0, 0), V(column_width, column_height)}, dx);
   init.boundary = sph::tank_walls(sph::Box<S, D>{V(0, 0), V(0.4, 0.3)}, dx, 3, true);
@@ -224,8 +115,8 @@ std::array<S, report_times.size()> collapse_fronts(const K& kernel, const E& eos
   par.domain.lo = V(-0.05, -0.05);
   par.domain.hi = V(0.45, 0.4);
   ColumnSolver solver(
-      {kernel, eos, sph::ArtificialViscosity<S>(0.1, kernel.h(), c0), sph::NoDensityTreatment{},
-       sph::Symplectic<S, D>{}, sph::DynamicBoundary<S>(rest_density), sph::Xsph<S>(0.5)},
+      {kernel, eos, sph::ArtificialViscosity<S>({.alpha = 0.1, .h = kernel.h(), .c0 = c0}), density,
+       sph::Symplectic<S, D>{}, boundary, transport},
       par, init);
   std::array<S, report_times.size()> fronts{};
   for (std::size_t k = 0; k < report_times.size(); ++k) {
@@ -238,8 +129,14 @@ std::array<S, report_times.size()> collapse_fronts(const K& kernel, const E& eos
       fronts[k] = std::max(fronts[k], solver.position(i)[0]);
     }
   }
-  std::printf("  %zu fluid + %zu wall particles, %ld steps to t = %.3f s\n", solver.fluid_count(),
-              solver.boundary_count(), solver.counters().steps, solver.time());
+  S lowest = rest_density;
+  const auto [first, last] = solver.fluid_range();
+  for (std::size_t i = first; i < last; ++i) lowest = std::min(lowest, solver.density(i));
+  std::printf(
+      "  %zu fluid + %zu wall particles, %ld steps to t = %.3f s, %ld filter applications (%ld "
+      "particle densities kept), lowest fluid density %.1f kg/m^3\n",
+      solver.fluid_count(), solver.boundary_count(), solver.counters().steps, solver.time(),
+      solver.counters().filter_applications, solver.counters().mls_fallbacks, lowest);
   return fronts;
 }
 
@@ -270,13 +167,20 @@ int main() {
   const auto user = collapse_fronts(quintic, acoustic, c0);
   std::printf("library components (WendlandC2 + Tait):\n");
   const auto library = collapse_fronts(wendland, tait, c0);
-  std::printf("  t [s]   front x [m], user   front x [m], library\n");
+  std::printf(
+      "library kernel and EOS with the user filter (Shepard where the kernel sum >= 0.9, every 30 "
+      "steps), "
+      "transport (volume XSPH) and walls (capped at rho0 (1 + 0.3)):\n");
+  const auto plugged = collapse_fronts(wendland, tait, c0, BulkShepardFilter(30, 0.9),
+                                       CappedWall<S>(rest_density, 0.3), VolumeXsph<S>(0.5));
+  std::printf("  t [s]   front x [m]: user kernel+EOS   library   user filter+transport+walls\n");
   for (std::size_t k = 0; k < report_times.size(); ++k) {
-    std::printf("  %5.2f   %17.3f   %20.3f\n", report_times[k], user[k], library[k]);
+    std::printf("  %5.2f   %28.3f   %7.3f   %27.3f\n", report_times[k], user[k], library[k],
+                plugged[k]);
   }
   // Exit status 1 if the user kernel is not normalised (1 %) or its gradient does not match
-  // its values (1e-6), or a run did not complete.
+  // its values (1e-6), or one of the three runs did not complete.
   const bool kernel_ok = std::abs(quintic_sum - 1) < 0.01 && quintic_mismatch < 1e-6;
-  const bool completed = user.back() > 0 && library.back() > 0;
+  const bool completed = user.back() > 0 && library.back() > 0 && plugged.back() > 0;
   return kernel_ok && completed ? 0 : 1;
 }

@@ -64,8 +64,8 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   const Scene& sc = o.scene;
   const S c0 = S(sc.sound_speed());
   const sph::Tait<S> eos(S(sc.rho0), c0);
-  // Support radius 2h plus the solver's default skin, h max(0.1, 0.6 courant).
-  const S reach = h * (S(2) + std::max(S(0.1), S(0.6) * S(o.courant)));
+  // What Solver::reach() will be: the kernel's support radius 2h plus the default skin.
+  const S reach = S(2) * h + sph::default_skin(h, S(o.courant));
   Solver solver(make_components(h, dx, c0, eos), solver_parameters(o, dx, h, c0),
                 scene_particles(sc, dx, eos, o.half ? reach : S(0)));
 
@@ -215,14 +215,15 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
         return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
           V visc = [&] {
             if constexpr (V::uses_sps) {
-              return V(S(o.scene.nu), h, dx);
+              return V({.nu0 = S(o.scene.nu), .h = h, .dl = dx});
             } else {
-              return V(S(o.alpha), h, c0);
+              return V({.alpha = S(o.alpha), .h = h, .c0 = c0});
             }
           }();
           F filter = [&] {
             if constexpr (F::diffuses) {
-              return F(S(0.1), h, c0, S(o.scene.rho0), S(o.scene.g));
+              return F(
+                  {.delta = S(0.1), .h = h, .c0 = c0, .rho0 = S(o.scene.rho0), .g = S(o.scene.g)});
             } else if constexpr (F::reinitialises) {
               return F(30);
             } else {

@@ -172,8 +172,8 @@ int main(int argc, char** argv) {
   par.domain.hi = V(tank_width + 0.1, tank_height + 0.15);
 
   TankSolver solver(
-      {Kernel(h), eos, sph::ArtificialViscosity<S>(0.1, h, c0), sph::NoDensityTreatment{},
-       sph::Symplectic<S, D>{}, sph::DynamicBoundary<S>(rest_density)},
+      {Kernel(h), eos, sph::ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0}),
+       sph::NoDensityTreatment{}, sph::Symplectic<S, D>{}, sph::DynamicBoundary<S>(rest_density)},
       par, init);
   const std::size_t fluid_at_start = solver.fluid_count();
   const S mass_at_start = S(fluid_at_start) * solver.particle_mass();

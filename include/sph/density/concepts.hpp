@@ -39,20 +39,21 @@ struct FilterPair {
 /// A filter's new density for one particle; fell_back: the filter used a lower-order estimate
 /// there (counted in SolverCounters::mls_fallbacks).
 struct FilteredDensity {
-  double rho;
-  bool fell_back = false;
+  double rho;              ///< the re-initialised density
+  bool fell_back = false;  ///< a lower-order estimate was used
 };
 
 /// A filter in D dimensions: period() in steps; a default-constructible accumulator
 /// `template <int D> struct Sums`; add(sums, pair) for every neighbour within the support (the
-/// particle itself included); density(sums) the re-initialised density.
+/// particle itself included); density(sums, rho_a) the re-initialised density of a particle
+/// whose density is rho_a now (a filter may keep it, where its sums say too little).
 template <class F, int D>
 concept DensityFilter = DensityTreatment<F> && F::reinitialises &&
     requires(const F& f, typename F::template Sums<D>& sums, const FilterPair<D>& pair) {
   { f.period() } -> std::convertible_to<int>;
   requires std::default_initializable<typename F::template Sums<D>>;
   f.add(sums, pair);
-  { f.density(std::as_const(sums)) } -> std::same_as<FilteredDensity>;
+  { f.density(std::as_const(sums), double{}) } -> std::same_as<FilteredDensity>;
 };
 
 /// The per-pair quantities a density diffusion term needs.

@@ -24,21 +24,30 @@ class DeltaSph {
   static constexpr bool diffuses = true;            ///< Adds a term to the continuity equation.
   static constexpr const char* name = "delta-sph";  ///< Short name of the component.
 
-  /// delta in [0, 1]; h smoothing length; c0 reference sound speed; rho0 rest density;
-  /// g: magnitude of gravity along -z (0 without gravity).
-  DeltaSph(S delta, S h, S c0, S rho0, S g)
-      : coef_(delta * h * c0),
-        h_(h),
-        c0_(c0),
-        rho0_(rho0),
-        g_(g),
-        eta2_(pair_eta2(h)),
-        hydro_(rho0 * g / (c0 * c0)) {
-    detail::require_in_range("delta", delta, S(0), S(1));
-    detail::require_positive("h", h);
-    detail::require_positive("c0", c0);
-    detail::require_positive("rho0", rho0);
-    detail::require(std::isfinite(g) && g >= 0, "g", g, "must be finite and >= 0");
+  /// The constructor's arguments by name:
+  /// `DeltaSph<S>({.delta = 0.1, .h = h, .c0 = c0, .rho0 = 1000, .g = 9.81})`.
+  struct Parameters {
+    S delta = S(0.1);  ///< delta in [0, 1]
+    S h = 0;           ///< smoothing length [m]
+    S c0 = 0;          ///< reference sound speed [m/s]
+    S rho0 = 1000;     ///< rest density [kg/m^3]
+    S g = 0;           ///< magnitude of gravity along -z [m/s^2], >= 0 (0 without gravity)
+  };
+
+  /// Throws sph::invalid_argument naming the parameter unless each is in its range.
+  explicit DeltaSph(const Parameters& p)
+      : coef_(p.delta * p.h * p.c0),
+        h_(p.h),
+        c0_(p.c0),
+        rho0_(p.rho0),
+        g_(p.g),
+        eta2_(pair_eta2(p.h)),
+        hydro_(p.rho0 * p.g / (p.c0 * p.c0)) {
+    detail::require_in_range("delta", p.delta, S(0), S(1));
+    detail::require_positive("h", p.h);
+    detail::require_positive("c0", p.c0);
+    detail::require_positive("rho0", p.rho0);
+    detail::require(std::isfinite(p.g) && p.g >= 0, "g", p.g, "must be finite and >= 0");
   }
 
   /// The smoothing length h it was built with.

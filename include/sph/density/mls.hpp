@@ -38,7 +38,9 @@ class MlsFilter {
   /// The moment matrix A and the vector b = sum_b m_b W_ab [1, r_ab / h] of one particle.
   template <int D>
   struct Sums {
+    /// sum_b W_ab (m_b / rho_b) [1, r_ab / h]^T [1, r_ab / h]
     Eigen::Matrix<double, D + 1, D + 1> A = Eigen::Matrix<double, D + 1, D + 1>::Zero();
+    /// sum_b m_b W_ab [1, r_ab / h]
     Eigen::Matrix<double, D + 1, 1> b = Eigen::Matrix<double, D + 1, 1>::Zero();
   };
   /// Adds neighbour b.
@@ -52,7 +54,7 @@ class MlsFilter {
   }
   /// beta . b with beta = A^-1 e_1, or the Shepard density b_0 / A_00 where A is ill conditioned.
   template <int D>
-  FilteredDensity density(const Sums<D>& s) const {
+  FilteredDensity density(const Sums<D>& s, double) const {
     const Eigen::LDLT<Eigen::Matrix<double, D + 1, D + 1>> ldlt(s.A);
     if (ldlt.info() == Eigen::Success && ldlt.rcond() >= min_rcond_) {
       const Eigen::Matrix<double, D + 1, 1> beta =

@@ -38,7 +38,7 @@ class ShepardFilter {
   }
   /// sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab.
   template <int D>
-  FilteredDensity density(const Sums<D>& s) const {
+  FilteredDensity density(const Sums<D>& s, double) const {
     return {s.mass_w / s.volume_w};
   }
 

@@ -5,7 +5,7 @@
 /// the solver's scalar type: probe geometry is computed in double and rounded to the solver's
 /// scalar once; every term is evaluated in that scalar and summed in double, in the order
 /// Solver::for_each_near visits the particles. Solver is an sph::Solver (or any type with its
-/// for_each_near, is_fluid, density, particle_mass and components().kernel).
+/// for_each_near, is_boundary, density, particle_mass and components().kernel).
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -25,7 +25,7 @@ void for_each_fluid_weight(const Solver& s, const Vec<double, Solver::dimension>
   const auto& kernel = s.components().kernel;
   const S mass = s.particle_mass();
   s.for_each_near(x.template cast<S>(), [&](std::size_t j, const auto&, S r2) {
-    if (s.is_fluid(j)) f(j, double(mass / s.density(j) * kernel.w(std::sqrt(r2))));
+    if (!s.is_boundary(j)) f(j, double(mass / s.density(j) * kernel.w(std::sqrt(r2))));
   });
 }
 

@@ -1,9 +1,36 @@
 #pragma once
 /// \file
 /// The components a solver is composed of, and what the solver counts while it runs.
+#include <concepts>
+#include <sph/boundary/concepts.hpp>
+#include <sph/density/concepts.hpp>
+#include <sph/eos/concepts.hpp>
+#include <sph/integrator/concepts.hpp>
+#include <sph/kernel/concepts.hpp>
+#include <sph/transport/concepts.hpp>
 #include <sph/transport/none.hpp>
+#include <sph/viscosity/concepts.hpp>
 
 namespace sph {
+
+/// A kernel for a D-dimensional solver with scalar S.
+template <class K, class S, int D>
+concept KernelFor = Kernel<K> &&(K::dimension == D) && std::same_as<typename K::scalar_type, S>;
+
+/// A viscosity a D-dimensional solver can run: with uses_sps, an SpsViscosity in D dimensions.
+template <class V, int D>
+concept ViscosityFor = Viscosity<V> &&(!V::uses_sps || SpsViscosity<V, D>);
+
+/// A density treatment a D-dimensional solver can run: a filter is a DensityFilter in D
+/// dimensions, a diffusion term a DensityDiffusion.
+template <class F, int D>
+concept DensityTreatmentFor = DensityTreatment<F> &&
+    (!F::reinitialises || DensityFilter<F, D>)&&(!F::diffuses || DensityDiffusion<F>);
+
+/// An integrator that advances a D-dimensional system with scalar S (checked against
+/// detail::IntegrableArchetype, since the solver type is not complete where it is checked).
+template <class I, class S, int D>
+concept IntegratorFor = Integrator<I, detail::IntegrableArchetype<S, D>>;
 
 /// The components a solver is composed of, all chosen at compile time.
 template <class KernelT, class EosT, class ViscosityT, class DensityT, class IntegratorT,
@@ -31,7 +58,7 @@ struct SolverCounters {
   long steps = 0;                    ///< steps taken
   long evaluations = 0;              ///< calls of evaluate_rates()
   long filter_applications = 0;      ///< density re-initialisations (Shepard or MLS)
-  long mls_fallbacks = 0;            ///< particles where the filter fell back to a lower order
+  long mls_fallbacks = 0;            ///< particle filterings that fell back (MLS: to Shepard)
   double interactions = 0;           ///< candidate pairs within R visited by fluid particles
   double closest_approach = 1e30;    ///< smallest pair distance seen at a rate evaluation, / dx
   double closest_approach_time = 0;  ///< when it was seen [s]

@@ -57,7 +57,7 @@ long filter_pass(const Filter& filter, const Kernel& kernel, Store& s, const Cel
       sum_group(s.fluid_bins, nb);
       if (nb > 0) sum_group(s.boundary_bins, 0);
       if (ng > 0) sum_group(s.ghost_bins, nb + nf);
-      const FilteredDensity result = filter.density(std::as_const(sums));
+      const FilteredDensity result = filter.density(std::as_const(sums), double(s.rho[i]));
       if (result.fell_back) ++fallbacks;
       s.scratch[k] = S(result.rho);
     }

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Run-time parameters of a solver and the initial particles of a scene.
+#include <algorithm>
 #include <sph/core/error.hpp>
 #include <sph/core/types.hpp>
 #include <sph/neighbour/cell_grid.hpp>
@@ -8,6 +9,15 @@
 #include <vector>
 
 namespace sph {
+
+/// The neighbour-search skin a solver uses when SolverParameters::skin < 0: h max(0.1, 0.6 C).
+/// A particle moves at most dt |v| <= C h |v| / c0 per step; this covers two particles
+/// approaching at Mach 0.3 each (2 C h 0.3), and at least 0.1 h. Solver::skin() and
+/// Solver::reach() report what a solver uses.
+template <std::floating_point S>
+S default_skin(S h, S courant) {
+  return h * std::max(S(0.1), S(0.6) * courant);
+}
 
 /// Numbers that are data, not composition. c0 = 10 sqrt(g H) is the usual weakly
 /// compressible choice (H the still-water depth); courant is C of Monaghan & Kos (1999).
@@ -19,7 +29,7 @@ struct SolverParameters {
   S c0 = 0;                               ///< reference sound speed [m/s]
   Vec<S, D> gravity = Vec<S, D>::Zero();  ///< body force [m/s^2]
   S courant = S(0.2);                     ///< C in dt = C min(dt_f, dt_cv)
-  S skin = -1;                ///< neighbour-search skin [m]; < 0: h max(0.1, 0.6 courant)
+  S skin = -1;                ///< neighbour-search skin [m]; < 0: default_skin(h, courant)
   Domain<S, D> domain{};      ///< particles must stay inside; periodic axes wrap
   MonitorSettings monitor{};  ///< stability checks
   /// A symmetry plane x[symmetry_axis] = symmetry_position (-1: none): the fluid on its low

@@ -51,21 +51,13 @@ namespace sph {
 /// A weakly compressible SPH solver in D = 2 or 3 dimensions with scalar type S, composed of
 /// the given components. It owns the particles (boundary first, then fluid) and is itself the
 /// IntegrableSystem its integrator advances; step() or run_until() advance it. Every component
-/// is checked here, at the declaration: a filter must be a DensityFilter in D dimensions, a
-/// diffusion term a DensityDiffusion, an SPS viscosity an SpsViscosity in D dimensions, the
-/// integrator an Integrator of a D-dimensional system with scalar S.
-template <std::floating_point S, int D, Kernel KernelT, EquationOfState EosT, Viscosity ViscosityT,
-          DensityTreatment DensityT, class IntegratorT, BoundaryTreatment BoundaryT,
+/// is checked at the declaration, against the concept of its family for this S and D
+/// (KernelFor, ViscosityFor, DensityTreatmentFor, IntegratorFor: components.hpp).
+template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
+          ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
+          IntegratorFor<S, D> IntegratorT, BoundaryTreatment BoundaryT,
           TransportCorrection TransportT = NoXsph>
-requires(D == 2 || D == 3) &&
-    (KernelT::dimension == D) && std::same_as<typename KernelT::scalar_type, S> &&
-    (!DensityT::reinitialises || DensityFilter<DensityT, D>)&&(
-        !DensityT::diffuses ||
-        DensityDiffusion<DensityT>)&&(!ViscosityT::uses_sps ||
-                                      SpsViscosity<ViscosityT,
-                                                   D>)&&Integrator<IntegratorT,
-                                                                   detail::IntegrableArchetype<
-                                                                       S, D>> class Solver {
+requires(D == 2 || D == 3) class Solver {
  public:
   using scalar_type = S;               ///< Scalar type of the particle state.
   static constexpr int dimension = D;  ///< Spatial dimension.
@@ -89,9 +81,7 @@ requires(D == 2 || D == 3) &&
     detail::validate(p_, c_.kernel.h(), init);
     detail::validate_components(c_, p_);
     radius_ = c_.kernel.support_radius();
-    // A particle moves at most dt |v| <= C h |v| / c0 per step; the default skin covers two
-    // particles approaching at Mach 0.3 each (2 C h 0.3), and at least 0.1 h.
-    skin_ = p_.skin < 0 ? p_.h * std::max(S(0.1), S(0.6) * p_.courant) : p_.skin;
+    skin_ = p_.skin < 0 ? default_skin(p_.h, p_.courant) : p_.skin;
     grid_ = CellGrid<S, D>(p_.domain, radius_ + skin_);
     mass_ = p_.rho0 * std::pow(p_.dx, S(D));
     s_.allocate(init.boundary.size(), init.fluid.size(), p_.rho0);
@@ -290,8 +280,12 @@ requires(D == 2 || D == 3) &&
   std::pair<std::size_t, std::size_t> fluid_range() const { return {s_.nb, s_.nb + s_.nf}; }
   /// [begin, end) of the boundary particles' indices.
   std::pair<std::size_t, std::size_t> boundary_range() const { return {0, s_.nb}; }
-  /// True for a fluid particle's index.
-  bool is_fluid(std::size_t i) const { return i >= s_.nb; }
+  /// True for a boundary particle's index.
+  bool is_boundary(std::size_t i) const { return i < s_.nb; }
+  /// True for a fluid particle's index (mirror ghosts, which for_each_near also visits, are not).
+  bool is_fluid(std::size_t i) const { return i >= s_.nb && i < s_.nb + s_.nf; }
+  /// True for a mirror ghost's index (after size(); see SolverParameters::symmetry_axis).
+  bool is_ghost(std::size_t i) const { return i >= s_.nb + s_.nf; }
 
   /// Position of particle i (indices change at every step; see id()).
   Vector position(std::size_t i) const { return Store::gather(s_.x, i); }

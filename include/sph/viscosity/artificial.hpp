@@ -24,11 +24,21 @@ class ArtificialViscosity {
   static constexpr bool uses_sps = false;            ///< No sub-particle-scale stress.
   static constexpr const char* name = "artificial";  ///< Short name of the component.
 
-  /// alpha in [0, 10]; h smoothing length; c0 reference sound speed.
-  ArtificialViscosity(S alpha, S h, S c0) : alpha_(alpha), h_(h), c0_(c0), eta2_(pair_eta2(h)) {
-    detail::require_in_range("alpha", alpha, S(0), S(10));
-    detail::require_positive("h", h);
-    detail::require_positive("c0", c0);
+  /// The constructor's arguments by name:
+  /// `ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0})`.
+  struct Parameters {
+    S alpha = S(0.1);  ///< alpha in [0, 10]
+    S h = 0;           ///< smoothing length [m]
+    S c0 = 0;          ///< reference sound speed [m/s]
+  };
+
+  /// Throws sph::invalid_argument naming the parameter unless alpha is in [0, 10] and h, c0
+  /// are finite and > 0.
+  explicit ArtificialViscosity(const Parameters& p)
+      : alpha_(p.alpha), h_(p.h), c0_(p.c0), eta2_(pair_eta2(p.h)) {
+    detail::require_in_range("alpha", p.alpha, S(0), S(10));
+    detail::require_positive("h", p.h);
+    detail::require_positive("c0", p.c0);
   }
 
   /// The coefficient alpha.

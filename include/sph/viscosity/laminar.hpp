@@ -19,10 +19,16 @@ class LaminarViscosity {
   static constexpr bool uses_sps = false;         ///< No sub-particle-scale stress.
   static constexpr const char* name = "laminar";  ///< Short name of the component.
 
-  /// nu0 >= 0 kinematic viscosity [m^2/s]; h smoothing length.
-  LaminarViscosity(S nu0, S h) : nu0_(nu0), h_(h), eta2_(pair_eta2(h)) {
-    detail::require(std::isfinite(nu0) && nu0 >= 0, "nu0", nu0, "must be finite and >= 0");
-    detail::require_positive("h", h);
+  /// The constructor's arguments by name: `LaminarViscosity<S>({.nu0 = 1e-6, .h = h})`.
+  struct Parameters {
+    S nu0 = S(1e-6);  ///< kinematic viscosity [m^2/s], >= 0 (water: 1e-6)
+    S h = 0;          ///< smoothing length [m]
+  };
+
+  /// Throws sph::invalid_argument naming the parameter unless nu0 >= 0 and h > 0, both finite.
+  explicit LaminarViscosity(const Parameters& p) : nu0_(p.nu0), h_(p.h), eta2_(pair_eta2(p.h)) {
+    detail::require(std::isfinite(p.nu0) && p.nu0 >= 0, "nu0", p.nu0, "must be finite and >= 0");
+    detail::require_positive("h", p.h);
   }
 
   /// The smoothing length h it was built with.

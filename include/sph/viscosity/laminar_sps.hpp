@@ -25,13 +25,25 @@ class LaminarSpsViscosity {
   static constexpr bool uses_sps = true;  ///< The solver computes the SPS stress with sps_stress().
   static constexpr const char* name = "laminar+sps";  ///< Short name of the component.
 
-  /// nu0 >= 0 kinematic viscosity [m^2/s]; h smoothing length; dl > 0 particle spacing;
-  /// cs (Smagorinsky constant) and ci in [0, 1].
-  LaminarSpsViscosity(S nu0, S h, S dl, S cs = S(0.12), S ci = S(0.0066))
-      : laminar_(nu0, h), dl_(dl), cs_dl2_((cs * dl) * (cs * dl)), ci_dl2_(ci * dl * dl) {
-    detail::require_positive("dl", dl);
-    detail::require_in_range("cs", cs, S(0), S(1));
-    detail::require_in_range("ci", ci, S(0), S(1));
+  /// The constructor's arguments by name:
+  /// `LaminarSpsViscosity<S>({.nu0 = 1e-6, .h = h, .dl = dx})`.
+  struct Parameters {
+    S nu0 = S(1e-6);   ///< kinematic viscosity [m^2/s], >= 0
+    S h = 0;           ///< smoothing length [m]
+    S dl = 0;          ///< particle spacing [m], > 0
+    S cs = S(0.12);    ///< Smagorinsky constant C_s, in [0, 1]
+    S ci = S(0.0066);  ///< isotropic coefficient C_I, in [0, 1]
+  };
+
+  /// Throws sph::invalid_argument naming the parameter unless each is in its range.
+  explicit LaminarSpsViscosity(const Parameters& p)
+      : laminar_({.nu0 = p.nu0, .h = p.h}),
+        dl_(p.dl),
+        cs_dl2_((p.cs * p.dl) * (p.cs * p.dl)),
+        ci_dl2_(p.ci * p.dl * p.dl) {
+    detail::require_positive("dl", p.dl);
+    detail::require_in_range("cs", p.cs, S(0), S(1));
+    detail::require_in_range("ci", p.ci, S(0), S(1));
   }
 
   /// The smoothing length h it was built with.
