@@ -217,6 +217,32 @@ TEST_CASE("bad input: an equation of state with no sound speed is refused at con
   CHECK(message.rfind("sph: eos sound_speed(rest_density()) = 0: must be finite and > 0", 0) == 0);
 }
 
+/// A user filter whose period is 0: step() would compute steps % 0.
+struct NeverFilter : sph::ShepardFilter {
+  NeverFilter() : sph::ShepardFilter(1) {}
+  int period() const { return 0; }
+};
+
+TEST_CASE("bad input: a filter period below one step is refused at construction") {
+  using FilterSolver =
+      sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, sph::ArtificialViscosity<S>,
+                  NeverFilter, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
+  const Scene scene;
+  std::string message;
+  try {
+    FilterSolver({sph::WendlandC2<S, D>(h),
+                  sph::Tait<S>(1000, c0),
+                  sph::ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0}),
+                  NeverFilter{},
+                  {},
+                  sph::DynamicBoundary<S>(1000)},
+                 scene.par, scene.init);
+  } catch (const sph::invalid_argument& e) {
+    message = e.what();
+  }
+  CHECK(message.rfind("sph: density filter period = 0: must be >= 1 step", 0) == 0);
+}
+
 TEST_CASE("bad input: every entry of the table is rejected with a message naming it") {
   CHECK(table.size() >= 30);
   Scene().build();  // the unmodified scene is valid, so each row fails for its own reason

@@ -36,6 +36,10 @@ struct SolverParameters {
   /// side sees mirrored ghost particles across it, so a symmetric scene may model half.
   int symmetry_axis = -1;
   S symmetry_position = 0;  ///< position of the symmetry plane along symmetry_axis [m]
+  /// Run each step on the full OpenMP team or on one thread, whichever measures faster: on a
+  /// machine shared with busy programs a team can be several times slower than one thread
+  /// (detail::ThreadGovernor). false: always the full team. Results are the same either way.
+  bool adapt_threads = true;
 };
 
 /// The particles a scene starts from: fluid (with optional velocities and densities; rho0 and

@@ -11,6 +11,7 @@
 /// (stability_check.hpp). The physics of each term lives in the component it belongs to.
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -19,6 +20,7 @@
 #include <span>
 #include <sph/boundary/concepts.hpp>
 #include <sph/core/error.hpp>
+#include <sph/core/thread_governor.hpp>
 #include <sph/core/types.hpp>
 #include <sph/density/concepts.hpp>
 #include <sph/eos/concepts.hpp>
@@ -157,9 +159,16 @@ requires(D == 2 || D == 3) class Solver {
   // ---- running ----
 
   /// Advances one step; returns the diagnosis if the monitor fired (the state is then that
-  /// at the end of the failed step and must not be advanced further).
+  /// at the end of the failed step and must not be advanced further). With
+  /// SolverParameters::adapt_threads the step runs on the full OpenMP team or on one thread,
+  /// whichever the governor measured to be faster (core/thread_governor.hpp).
   std::optional<Diagnosis> step() {
     if (failure_) return failure_;
+    const auto started = std::chrono::steady_clock::now();
+    const int team = p_.adapt_threads ? detail::available_threads() : 1;
+    if (team != governor_.team()) governor_ = detail::ThreadGovernor(team);
+    const detail::ThreadCountScope threads(governor_.threads());
+    bool filtered = false;
     if (counters_.steps > 0) sort_fluid();
     const S dt = c_.integrator.step(*this);
     bound_boundary_density();
@@ -167,9 +176,16 @@ requires(D == 2 || D == 3) class Solver {
     time_ += double(dt);
     ++counters_.steps;
     if constexpr (DensityT::reinitialises) {
-      if (counters_.steps % c_.density.period() == 0) reinitialise_density();
+      if (counters_.steps % c_.density.period() == 0) {
+        reinitialise_density();
+        filtered = true;
+      }
     }
     failure_ = check(dt);
+    // A filtered step costs more than its neighbours, and the first includes set-up: neither is
+    // compared.
+    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - started;
+    governor_.record(took.count(), !filtered && counters_.steps > 1);
     return failure_;
   }
 
@@ -400,6 +416,7 @@ requires(D == 2 || D == 3) class Solver {
   detail::SymmetryPlane<S, D> plane_;
   S radius_ = 0, skin_ = 0, mass_ = 0;
   CellGrid<S, D> grid_{};
+  detail::ThreadGovernor governor_;
   Store s_;
   /// Fluid particles removed under MonitorSettings::max_excluded, in the order removed.
   std::vector<Exclusion> exclusions_;

@@ -126,6 +126,10 @@ void validate_components(const Comp& c, const SolverParameters<S, D>& p) {
       require_same_constant(component, "spacing", S(comp.spacing()), p.dx, "dx");
     }
   };
+  if constexpr (Comp::density_type::reinitialises) {
+    require(c.density.period() >= 1, "density filter period", c.density.period(),
+            "must be >= 1 step");
+  }
   check("viscosity", c.viscosity);
   check("density treatment", c.density);
   check("boundary", c.boundary);
