@@ -190,6 +190,8 @@ requires(D == 2 || D == 3) class Solver {
   }
 
   /// Steps until time t_end, max_steps steps or a failure; calls after_step(*this) after each.
+  /// Returns the diagnosis of a failure, else std::nullopt, whether t_end or max_steps ended
+  /// the run: time() >= t_end tells which.
   template <class AfterStep>
   std::optional<Diagnosis> run_until(double t_end, long max_steps, AfterStep&& after_step) {
     while (time_ < t_end && counters_.steps < max_steps) {

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Speed of sph-dambreak on 1 and 2 threads, on an idle machine and beside one busy process (a
+# shell loop that never sleeps), for one or two builds side by side in one run:
+#   bench/contention.sh [BINARY ...]     # default build/examples/dambreak/sph-dambreak
+# e.g. bench/contention.sh /tmp/old/sph-dambreak build/examples/dambreak/sph-dambreak
+# Prints particle-steps per second (run.json) of MARIN case 9, dx 0.04, --half, 600 steps.
+# Run it on an otherwise quiet machine: it adds the one competing process itself.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+BINARIES=("$@")
+[[ ${#BINARIES[@]} -gt 0 ]] || BINARIES=(build/examples/dambreak/sph-dambreak)
+ARGS=(--case 9 --dx 0.04 --half --max-steps 600 --no-progress)
+TMP="$(mktemp -d)"
+busy_pid=""
+cleanup() {
+  [[ -n "${busy_pid}" ]] && kill "${busy_pid}" 2>/dev/null || true
+  rm -rf "${TMP}"
+}
+trap cleanup EXIT
+
+rate() {  # binary threads -> particle-steps per second
+  "$1" "${ARGS[@]}" --threads "$2" --out "${TMP}/run" >/dev/null 2>&1
+  python3 -c 'import json, sys; print("%.3g" % json.load(open(sys.argv[1]))["particle_steps_per_second"])' \
+    "${TMP}/run/run.json"
+}
+
+printf '%-48s %-6s %14s %14s\n' binary load "1 thread" "2 threads"
+for load in idle busy; do
+  if [[ "${load}" == busy ]]; then
+    bash -c 'while :; do :; done' &
+    busy_pid=$!
+  fi
+  for bin in "${BINARIES[@]}"; do
+    printf '%-48s %-6s %14s %14s\n' "${bin}" "${load}" "$(rate "${bin}" 1)" "$(rate "${bin}" 2)"
+  done
+done
+echo "(particle-steps per second; busy: one competing CPU-bound process on the same machine)"
