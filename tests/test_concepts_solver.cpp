@@ -494,23 +494,34 @@ static_assert(!SolverAcceptsIntegrator<IntegratorWithoutStorage>,
 static_assert(!SolverAcceptsIntegrator<IntegratorWrongStep>,
               "an integrator whose step() returns another scalar is rejected");
 
+/// The scene both running tests use: a 2D block of water 0.2 m x 0.1 m in a tank with two wall
+/// layers, dx = 2 cm, h = 1.3 dx, c0 = 20 m/s, under gravity.
+struct BlockScene {
+  static constexpr double dx = 0.02, h = 1.3 * dx, c0 = 20;
+  sph::InitialParticles<double, 2> init;
+  sph::SolverParameters<double, 2> par;
+  BlockScene() {
+    init.fluid = sph::fill_box(sph::Box<double, 2>{{0, 0}, {0.2, 0.1}}, dx);
+    init.boundary = sph::tank_walls(sph::Box<double, 2>{{0, 0}, {0.2, 0.3}}, dx, 2, true);
+    par.dx = dx;
+    par.h = h;
+    par.c0 = c0;
+    par.gravity = {0, -9.81};
+    par.domain.lo = {-0.1, -0.1};
+    par.domain.hi = {0.3, 0.4};
+  }
+};
+
 }  // namespace
 
 TEST_CASE("concepts: a solver composed only of user components runs") {
   // The static_asserts above are the test; this runs the user composition a few steps: a
   // still 2D block on a frozen floor under gravity, advanced by the user's Euler integrator.
   using S = double;
-  const S dx = 0.02, h = 1.3 * dx, c0 = 20;
-  sph::InitialParticles<S, 2> init;
-  init.fluid = sph::fill_box(sph::Box<S, 2>{{0, 0}, {0.2, 0.1}}, dx);
-  init.boundary = sph::tank_walls(sph::Box<S, 2>{{0, 0}, {0.2, 0.3}}, dx, 2, true);
-  sph::SolverParameters<S, 2> par;
-  par.dx = dx;
-  par.h = h;
-  par.c0 = c0;
-  par.gravity = {0, -9.81};
-  par.domain.lo = {-0.1, -0.1};
-  par.domain.hi = {0.3, 0.4};
+  const S h = BlockScene::h, c0 = BlockScene::c0;
+  BlockScene scene;
+  auto& init = scene.init;
+  auto& par = scene.par;
   UserSolver solver({K2(h), sph::Tait<S>(1000, c0), InviscidUser{}, DiffusionUser{},
                      EulerUser<S, 2>{}, FrozenBoundaryUser{}, QuarterXsphUser{}},
                     par, init);
@@ -535,18 +546,11 @@ TEST_CASE("concepts: a user filter, boundary and transport plug in without solve
   // solvers that differ only in which of the two they use must agree to the last bit; the
   // user's boundary and transport terms run in the same loops.
   using S = double;
-  const S dx = 0.02, h = 1.3 * dx, c0 = 20;
-  sph::InitialParticles<S, 2> init;
-  init.fluid = sph::fill_box(sph::Box<S, 2>{{0, 0}, {0.2, 0.1}}, dx);
-  init.boundary = sph::tank_walls(sph::Box<S, 2>{{0, 0}, {0.2, 0.3}}, dx, 2, true);
+  const S h = BlockScene::h, c0 = BlockScene::c0;
+  BlockScene scene;
+  auto& init = scene.init;
+  auto& par = scene.par;
   init.fluid_velocity.assign(init.fluid.size(), sph::Vec<S, 2>{0.3, -0.2});
-  sph::SolverParameters<S, 2> par;
-  par.dx = dx;
-  par.h = h;
-  par.c0 = c0;
-  par.gravity = {0, -9.81};
-  par.domain.lo = {-0.1, -0.1};
-  par.domain.hi = {0.3, 0.4};
   par.monitor.min_distance_fraction = 0;
   using Visc = sph::ArtificialViscosity<S>;
   using Integ = sph::Symplectic<S, 2>;
