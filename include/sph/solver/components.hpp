@@ -7,6 +7,8 @@
 #include <sph/eos/concepts.hpp>
 #include <sph/integrator/concepts.hpp>
 #include <sph/kernel/concepts.hpp>
+#include <sph/shifting/concepts.hpp>
+#include <sph/shifting/none.hpp>
 #include <sph/transport/concepts.hpp>
 #include <sph/transport/none.hpp>
 #include <sph/viscosity/concepts.hpp>
@@ -34,7 +36,7 @@ concept IntegratorFor = Integrator<I, detail::IntegrableArchetype<S, D>>;
 
 /// The components a solver is composed of, all chosen at compile time.
 template <class KernelT, class EosT, class ViscosityT, class DensityT, class IntegratorT,
-          class BoundaryT, class TransportT = NoXsph>
+          class BoundaryT, class TransportT = NoXsph, class ShiftingT = NoShifting>
 struct Components {
   using kernel_type = KernelT;          ///< smoothing kernel
   using eos_type = EosT;                ///< equation of state
@@ -43,6 +45,7 @@ struct Components {
   using integrator_type = IntegratorT;  ///< time integrator
   using boundary_type = BoundaryT;      ///< boundary treatment
   using transport_type = TransportT;    ///< transport-velocity correction
+  using shifting_type = ShiftingT;      ///< particle shifting
 
   KernelT kernel;          ///< smoothing kernel (sph::Kernel)
   EosT eos;                ///< equation of state (sph::EquationOfState)
@@ -51,6 +54,7 @@ struct Components {
   IntegratorT integrator;  ///< time integrator (sph::Integrator)
   BoundaryT boundary;      ///< boundary treatment (sph::BoundaryTreatment)
   TransportT transport{};  ///< transport-velocity correction (sph::TransportCorrection)
+  ShiftingT shifting{};    ///< particle shifting (sph::ParticleShifting)
 };
 
 /// Counters of what the solver did.
@@ -62,6 +66,7 @@ struct SolverCounters {
   double interactions = 0;           ///< candidate pairs within R visited by fluid particles
   double closest_approach = 1e30;    ///< smallest pair distance seen at a rate evaluation, / dx
   double closest_approach_time = 0;  ///< when it was seen [s]
+  long shift_sorts = 0;  ///< extra sorts after a shift took a particle beyond skin/2 of its cell
 };
 
 }  // namespace sph

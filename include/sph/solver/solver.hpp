@@ -28,6 +28,8 @@
 #include <sph/io/checkpoint.hpp>
 #include <sph/kernel/concepts.hpp>
 #include <sph/neighbour/cell_grid.hpp>
+#include <sph/shifting/concepts.hpp>
+#include <sph/shifting/none.hpp>
 #include <sph/solver/boundary_pass.hpp>
 #include <sph/solver/components.hpp>
 #include <sph/solver/domain_edges.hpp>
@@ -37,6 +39,7 @@
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/particle_io.hpp>
 #include <sph/solver/particle_store.hpp>
+#include <sph/solver/shifting_pass.hpp>
 #include <sph/solver/sps_pass.hpp>
 #include <sph/solver/stability_check.hpp>
 #include <sph/solver/validation.hpp>
@@ -54,23 +57,25 @@ namespace sph {
 /// the given components. It owns the particles (boundary first, then fluid) and is itself the
 /// IntegrableSystem its integrator advances; step() or run_until() advance it. Every component
 /// is checked at the declaration, against the concept of its family for this S and D
-/// (KernelFor, ViscosityFor, DensityTreatmentFor, IntegratorFor: components.hpp).
+/// (KernelFor, ViscosityFor, DensityTreatmentFor, IntegratorFor: components.hpp;
+/// ParticleShifting: shifting/concepts.hpp).
 template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
           ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
           IntegratorFor<S, D> IntegratorT, BoundaryTreatment BoundaryT,
-          TransportCorrection TransportT = NoXsph>
+          TransportCorrection TransportT = NoXsph, ParticleShifting<D> ShiftingT = NoShifting>
 requires(D == 2 || D == 3) class Solver {
  public:
   using scalar_type = S;               ///< Scalar type of the particle state.
   static constexpr int dimension = D;  ///< Spatial dimension.
   using Vector = Vec<S, D>;            ///< A position, velocity or acceleration.
   /// The components, passed by value to the constructor.
-  using ComponentsType =
-      Components<KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT, TransportT>;
+  using ComponentsType = Components<KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT,
+                                    TransportT, ShiftingT>;
   static constexpr bool uses_sps = ViscosityT::uses_sps;  ///< SPS stress pass and arrays.
   static constexpr bool uses_xsph = TransportT::enabled;  ///< XSPH drift velocity and arrays.
   static constexpr bool uses_diffusion =
       DensityT::diffuses;  ///< Density diffusion in the pair loop.
+  static constexpr bool uses_shifting = ShiftingT::enabled;   ///< Shifting pass after each step.
   static constexpr int tau_size = detail::symmetric_size<D>;  ///< Independent components of tau.
 
   /// Validates params and init (throws sph::invalid_argument naming the parameter), stores the
@@ -172,6 +177,7 @@ requires(D == 2 || D == 3) class Solver {
     if (counters_.steps > 0) sort_fluid();
     const S dt = c_.integrator.step(*this);
     bound_boundary_density();
+    if constexpr (uses_shifting) shift_particles(dt);
     last_dt_ = dt;
     time_ += double(dt);
     ++counters_.steps;
@@ -331,7 +337,8 @@ requires(D == 2 || D == 3) class Solver {
   /// Memory held per particle, in bytes: every per-particle array of the solver and of its
   /// integrator, plus the cell arrays, divided by the particle count.
   double bytes_per_particle() const {
-    const std::size_t bytes = c_.integrator.storage_bytes() + s_.bytes();
+    std::size_t bytes = c_.integrator.storage_bytes() + s_.bytes();
+    for (const auto& c : shift_) bytes += c.capacity() * sizeof(S);
     return size() == 0 ? 0.0 : double(bytes) / double(size());
   }
 
@@ -381,6 +388,21 @@ requires(D == 2 || D == 3) class Solver {
     plane_.rebuild_ghosts(s_, grid_, radius_ + skin_);
   }
 
+  /// Shifts the fluid particles (shifting_pass.hpp) after a step of dt, unless a particle moved
+  /// more than skin/2 in the step (the lists no longer hold every neighbour: the monitor then
+  /// stops the run). Where the shift takes a particle beyond skin/2 of its last sort, the fluid
+  /// is sorted again, so that the filter pass and the monitor see valid lists: a shift is
+  /// never a reason to stop.
+  void shift_particles(S dt) requires uses_shifting {
+    const S limit2 = skin_ * skin_ / 4;
+    if (!detail::within_moves(s_, limit2)) return;
+    detail::shifting_pass(c_.shifting, c_.kernel, s_, grid_, radius_, mass_, dt, shift_);
+    if (!detail::within_moves(s_, limit2) && detail::finite_positions(s_)) {
+      ++counters_.shift_sorts;
+      sort_fluid();
+    }
+  }
+
   /// Keeps what the fluid pass found for the time step and the monitor.
   void record(const detail::FluidPassResult<S>& r) {
     dt_force_ = r.amax2 > 0 ? std::sqrt(p_.h / std::sqrt(r.amax2)) : std::numeric_limits<S>::max();
@@ -424,6 +446,8 @@ requires(D == 2 || D == 3) class Solver {
   std::vector<Exclusion> exclusions_;
   std::vector<Exclusion> excluded_scratch_;
   std::vector<std::size_t> marked_scratch_;
+  /// The last shifting pass's displacements (empty without shifting).
+  std::array<std::vector<S>, D> shift_;
   S dt_force_ = std::numeric_limits<S>::max(), dt_cv_ = std::numeric_limits<S>::max();
   S dt_skin_ = std::numeric_limits<S>::max();
   S closest_r2_ = std::numeric_limits<S>::max();

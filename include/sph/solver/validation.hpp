@@ -134,6 +134,7 @@ void validate_components(const Comp& c, const SolverParameters<S, D>& p) {
   check("density treatment", c.density);
   check("boundary", c.boundary);
   check("transport", c.transport);
+  check("shifting", c.shifting);
 }
 
 }  // namespace sph::detail

@@ -1,0 +1,185 @@
+/// Particle shifting (FickianShifting, the shifting pass): the law's pointwise terms, a
+/// perturbed lattice that relaxes, and a free surface that shifting leaves where it is.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <sph/sph.hpp>
+#include <string>
+#include <vector>
+
+#include "solver_test_support.hpp"
+
+namespace {
+
+using S = double;
+constexpr int D = 2;
+using V2 = sph::Vec<S, D>;
+using sph_test::Numbers;
+
+template <class Shifting>
+using ShiftedSolver =
+    sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, sph::ArtificialViscosity<S>,
+                sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>,
+                sph::NoXsph, Shifting>;
+
+template <class Shifting>
+ShiftedSolver<Shifting> make_solver(const Numbers<S>& n, const sph::SolverParameters<S, D>& par,
+                                    const sph::InitialParticles<S, D>& init, Shifting shifting) {
+  return ShiftedSolver<Shifting>({sph::WendlandC2<S, D>(n.h),
+                                  sph::Tait<S>(sph_test::rho0, n.c0),
+                                  sph_test::artificial(n),
+                                  {},
+                                  {},
+                                  sph::DynamicBoundary<S>(sph_test::rho0),
+                                  {},
+                                  shifting},
+                                 par, init);
+}
+
+sph::FickianShifting<S, D> fickian(const Numbers<S>& n, S threshold = -1) {
+  return sph::FickianShifting<S, D>({.h = n.h, .coefficient = 2, .surface_threshold = threshold});
+}
+
+/// Checks that f throws sph::invalid_argument with a message containing every part.
+template <class F>
+void check_invalid(F&& f, std::initializer_list<const char*> parts) {
+  try {
+    f();
+    FAIL("accepted bad input");
+  } catch (const sph::invalid_argument& e) {
+    INFO(e.what());
+    for (const char* part : parts) CHECK(std::string(e.what()).find(part) != std::string::npos);
+  }
+}
+
+/// Spread of the nearest-neighbour distances of the fluid, (max - min) / dx over the particles
+/// (brute force, periodic along the axes of the given periods; 0: not periodic): 0 for a
+/// perfect lattice.
+template <class Sol>
+S nearest_spread(const Sol& s, S dx, V2 period) {
+  const auto [fb, fe] = s.fluid_range();
+  S lo = 1e30, hi = 0;
+  for (std::size_t i = fb; i < fe; ++i) {
+    S best = 1e30;
+    for (std::size_t j = fb; j < fe; ++j) {
+      if (j == i) continue;
+      V2 r = s.position(i) - s.position(j);
+      for (int d = 0; d < D; ++d) {
+        if (period[d] > 0) r[d] -= period[d] * std::round(r[d] / period[d]);
+      }
+      best = std::min(best, r.norm());
+    }
+    lo = std::min(lo, best);
+    hi = std::max(hi, best);
+  }
+  return (hi - lo) / dx;
+}
+
+}  // namespace
+
+TEST_CASE("FickianShifting: equation terms, surface factor and parameter ranges") {
+  const Numbers<S> n;
+  const auto law = fickian(n);
+  CHECK(law.surface_threshold() == doctest::Approx(1.5));
+  CHECK(sph::FickianShifting<S, 3>({.h = n.h}).surface_threshold() == doctest::Approx(2.75));
+  // f = clamp((div r - 1.5) / (2 - 1.5), 0, 1)
+  CHECK(law.surface_factor(1.0) == 0);
+  CHECK(law.surface_factor(1.75) == doctest::Approx(0.5));
+  CHECK(law.surface_factor(2.1) == 1);
+  // dr = -f A h |v| dt grad C, in the bulk (f = 1)
+  sph::ShiftSums<S, D> sums;
+  sums.grad_c = V2(30, -40);
+  sums.div_r = 2;
+  const V2 dr = law.displacement(sums, 1.5, 1e-4);
+  CHECK(dr[0] == doctest::Approx(-2 * n.h * 1.5 * 1e-4 * 30));
+  CHECK(dr[1] == doctest::Approx(2 * n.h * 1.5 * 1e-4 * 40));
+  sums.div_r = 1.4;  // at the surface: not shifted
+  CHECK(law.displacement(sums, 1.5, 1e-4).norm() == 0);
+
+  using F = sph::FickianShifting<S, D>;
+  check_invalid([&] { F({.h = 0}); }, {"shifting h", "> 0"});
+  check_invalid([&] { F({.h = n.h, .coefficient = 7}); }, {"shifting coefficient A"});
+  check_invalid([&] { F({.h = n.h, .surface_threshold = 2}); },
+                {"shifting surface_threshold", "(0, 2)"});
+}
+
+TEST_CASE("shifting: a solver refuses a shifting law built with another h") {
+  const Numbers<S> n;
+  auto init = sph_test::random_block<S, D>(n, 6, 0.1, 0.1, 0, 0, 1);
+  const auto par = sph_test::parameters<S, D>(n, 0, 0.3);
+  Numbers<S> other = n;
+  other.h = 1.5 * n.dx;
+  check_invalid([&] { make_solver(n, par, init, fickian(other)); },
+                {"shifting h", "must equal the solver's h"});
+}
+
+// A periodic block moving at 1 m/s with every particle moved by up to 0.25 dx: shifting
+// diffuses the particles down their concentration gradient, so the lattice evens out; without
+// it only the pressure acts. Both runs are the same but for the shifting law.
+TEST_CASE("shifting: a perturbed periodic lattice in uniform motion relaxes") {
+  const Numbers<S> n;
+  const int count = 24;
+  const S L = count * n.dx;
+  auto init = sph_test::random_block<S, D>(n, count, 0, 0.25, 0, 0, 7);
+  init.fluid_velocity.assign(init.fluid.size(), V2(1, 0));
+  init.fluid_density.clear();
+  auto par = sph_test::parameters<S, D>(n, 0, L);
+  par.domain.periodic = {true, true};
+  const V2 period(L, L);
+  auto shifted = make_solver(n, par, init, fickian(n));
+  auto plain = make_solver(n, par, init, sph::NoShifting{});
+  const S before = nearest_spread(shifted, n.dx, period);
+  const long steps = 400;
+  REQUIRE_FALSE(shifted.run_until(1e9, steps, [](auto&) {}));
+  REQUIRE_FALSE(plain.run_until(1e9, steps, [](auto&) {}));
+  const S with = nearest_spread(shifted, n.dx, period);
+  const S without = nearest_spread(plain, n.dx, period);
+  MESSAGE("nearest-neighbour spread / dx: start "
+          << before << ", after " << steps << " steps with shifting " << with << ", without "
+          << without << "; sorts " << shifted.counters().shift_sorts);
+  CHECK(with < 0.5 * before);
+  CHECK(with < 0.5 * without);
+}
+
+// A slab of fluid at rest density, periodic along x, free above and below, moving at 1 m/s
+// along x without gravity: no force acts, so only shifting can move particles across the
+// flow. With the free-surface correction the surfaces stay where they are; with a threshold so
+// low that the surface particles count as bulk, shifting pushes them out along the normal.
+TEST_CASE("shifting: surface particles are not moved along the normal") {
+  const Numbers<S> n;
+  const int columns = 24, rows = 12;
+  const S L = columns * n.dx;
+  sph::InitialParticles<S, D> init;
+  init.fluid = sph::fill_box(sph::Box<S, D>{{0, 0.1}, {L, 0.1 + rows * n.dx}}, n.dx);
+  init.fluid_velocity.assign(init.fluid.size(), V2(1, 0));
+  auto par = sph_test::parameters<S, D>(n, 0, L);
+  par.domain.hi[1] = 0.4;
+  par.domain.periodic = {true, false};
+  auto extent = [](const auto& s) {
+    const auto [fb, fe] = s.fluid_range();
+    S lo = 1e30, hi = -1e30;
+    for (std::size_t i = fb; i < fe; ++i) {
+      lo = std::min(lo, s.position(i)[1]);
+      hi = std::max(hi, s.position(i)[1]);
+    }
+    return std::pair{lo, hi};
+  };
+  auto corrected = make_solver(n, par, init, fickian(n));
+  auto uncorrected = make_solver(n, par, init, fickian(n, 1e-3));
+  const auto [lo0, hi0] = extent(corrected);
+  const long steps = 300;
+  REQUIRE_FALSE(corrected.run_until(1e9, steps, [](auto&) {}));
+  REQUIRE_FALSE(uncorrected.run_until(1e9, steps, [](auto&) {}));
+  const auto [lo1, hi1] = extent(corrected);
+  const auto [lo2, hi2] = extent(uncorrected);
+  MESSAGE("slab surfaces after " << steps << " steps, in dx: corrected " << (lo1 - lo0) / n.dx
+                                 << " / " << (hi1 - hi0) / n.dx << ", uncorrected "
+                                 << (lo2 - lo0) / n.dx << " / " << (hi2 - hi0) / n.dx);
+  // The surfaces stay within 1 % of dx; without the correction they move out by more.
+  CHECK(std::abs(lo1 - lo0) < 0.01 * n.dx);
+  CHECK(std::abs(hi1 - hi0) < 0.01 * n.dx);
+  CHECK(hi2 - hi0 > 0.05 * n.dx);
+  CHECK(lo0 - lo2 > 0.05 * n.dx);
+}
