@@ -45,8 +45,10 @@ void require_stable(const std::optional<sph::Diagnosis>& fail) {
 // 1. Hydrostatic tank
 // ------------------------------------------------------------------------------------------
 
-TEST_CASE(
-    "validation 2D: hydrostatic tank settles to p = rho g d, conserves mass, keeps its water") {
+/// The hydrostatic tank with the given shifting component (sph::NoShifting: the seed paper's
+/// composition); label names it in the messages.
+template <class Shifting>
+void hydrostatic_tank(const char* label) {
   const auto t0 = std::chrono::steady_clock::now();
   const S g = 9.81, rho0 = 1000, H = 0.3, W = 0.4, dx = 0.01, h = 1.3 * dx;
   const S c0 = 10 * std::sqrt(g * H);  // the usual weakly compressible choice (Mach ~ 0.1)
@@ -71,14 +73,24 @@ TEST_CASE(
   par.domain.lo = {-0.1, -0.1};
   par.domain.hi = {W + 0.1, 0.6};
   // Symplectic + artificial viscosity alpha = 0.1 (the seed paper's value), dynamic boundaries.
-  using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::ArtificialViscosity<S>,
-                          sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
+  using Sol =
+      sph::Solver<S, D, Kernel, sph::Tait<S>, sph::ArtificialViscosity<S>, sph::NoDensityTreatment,
+                  sph::Symplectic<S, D>, sph::DynamicBoundary<S>, sph::NoXsph, Shifting>;
+  Shifting shifting = [&] {
+    if constexpr (Shifting::enabled) {
+      return Shifting({.h = h});
+    } else {
+      return Shifting{};
+    }
+  }();
   Sol solver({Kernel(h),
               eos,
               sph::ArtificialViscosity<S>({.alpha = 0.1, .h = h, .c0 = c0}),
               {},
               {},
-              sph::DynamicBoundary<S>(rho0)},
+              sph::DynamicBoundary<S>(rho0),
+              {},
+              shifting},
              par, init);
   const std::size_t nf0 = solver.fluid_count();
   const S m0 = solver.particle_mass();
@@ -158,7 +170,7 @@ TEST_CASE(
                                        << " Pa, error " << 100 * (p - ref) / ref << " %");
   }
   const S p_mid = p_sum / samples, ref_mid = ref_sum / samples;
-  MESSAGE("hydrostatic tank: " << solver.counters().steps << " steps, surface "
+  MESSAGE("hydrostatic tank (" << std::string(label) << "): " << solver.counters().steps << " steps, surface "
                                << surface_of(solver) << " m (H = " << H << "), |v|max = " << vmax
                                << " m/s; mid depth, mean over t in [0.5, 1] s: p = " << p_mid
                                << " Pa, rho0 g d = " << ref_mid << " Pa, error "
@@ -166,6 +178,16 @@ TEST_CASE(
                                << seconds_since(t0) << " s");
   // 3 %: the target of the validation issue.
   CHECK(std::abs(p_mid - ref_mid) <= 0.03 * ref_mid);
+}
+
+TEST_CASE(
+    "validation 2D: hydrostatic tank settles to p = rho g d, conserves mass, keeps its water") {
+  hydrostatic_tank<sph::NoShifting>("no shifting");
+}
+
+// Shifting must leave water at rest at rest: the same targets hold with it.
+TEST_CASE("validation 2D: the hydrostatic targets hold with Fickian shifting") {
+  hydrostatic_tank<sph::FickianShifting<S, D>>("Fickian shifting");
 }
 
 // ------------------------------------------------------------------------------------------
@@ -194,7 +216,8 @@ S poiseuille_series(S y, S t, S F, S L, S nu) {
 /// rho0 dx^2 matches the lattice everywhere, and the zero velocity of the wall particles puts
 /// the no-slip plane on the plates. (With the builders' convention, walls at -(l + 1/2) dx, it
 /// lies on the first wall row, dx/2 outside each plate: +5 % of vmax at n = 40.)
-struct Poiseuille {
+template <class Shifting>
+struct PoiseuilleWith {
   static constexpr S L = 1e-3, nu = 1e-6, rho0 = 1000, F = 1e-4;
   // h = 1.5 dx with Wendland C2: there its second moment on the lattice,
   // -sum_b V_b y_ab^2 (dW/dr)/r, is 0.997 of the continuum's (0.974 at 1.3 dx, 0.994 at 1.7 dx,
@@ -205,8 +228,9 @@ struct Poiseuille {
   static constexpr int layers = 3;  // down to 2 dx below the plate: 2 h beyond the first fluid row
   static constexpr int columns = 12;  // periodic length 12 dx > 3 (2 h + skin) = 9.45 dx
   static constexpr S vmax = F * L * L / (8 * nu);  // 1.25e-5 m/s, Re = vmax L / nu = 0.0125
-  using Sol = sph::Solver<S, D, Kernel, sph::Tait<S>, sph::LaminarViscosity<S>,
-                          sph::NoDensityTreatment, sph::Symplectic<S, D>, sph::DynamicBoundary<S>>;
+  using Sol =
+      sph::Solver<S, D, Kernel, sph::Tait<S>, sph::LaminarViscosity<S>, sph::NoDensityTreatment,
+                  sph::Symplectic<S, D>, sph::DynamicBoundary<S>, sph::NoXsph, Shifting>;
 
   int n;  // L = n dx; n - 1 fluid rows
   S dx = L / n, h = hdx * dx;
@@ -238,8 +262,18 @@ struct Poiseuille {
                 sph::LaminarViscosity<S>({.nu0 = nu, .h = h}),
                 {},
                 {},
-                sph::DynamicBoundary<S>(rho0)},
+                sph::DynamicBoundary<S>(rho0),
+                {},
+                shifting()},
                par, init);
+  }
+
+  Shifting shifting() const {
+    if constexpr (Shifting::enabled) {
+      return Shifting({.h = h});
+    } else {
+      return Shifting{};
+    }
   }
 
   /// Mean vx of the fluid particles of each row k = 1..n-1 (entry k - 1), a particle counted in
@@ -349,6 +383,8 @@ struct Poiseuille {
   }
 };
 
+using Poiseuille = PoiseuilleWith<sph::NoShifting>;
+
 // dx = L/80, h = 1.5 dx (Wendland C2), wall rows on the plates. Measured (docs/validation.md):
 // steady, t = 1 s: 0.0197 of vmax at mid channel; the transient at t = 0.0225, 0.045, 0.1125,
 // 0.225 s: 0.0017, 0.0024, 0.0054, 0.0125. What is left is the discretisation: the eta^2 = 0.01 h^2
@@ -378,6 +414,21 @@ TEST_CASE("validation 2D: Poiseuille flow matches the series solution of Morris 
   // 2 % of the maximum at every row: the target of the validation issue.
   CHECK(err <= 0.02);
   CHECK(solver.fluid_count() == std::size_t((setup.n - 1) * Poiseuille::columns));
+}
+
+// Shifting keeps the steady profile within the same 2 %: the particles of a laminar shear
+// flow stay evenly spaced, so the concentration gradient and with it the shift are small.
+TEST_CASE("validation 2D: Poiseuille flow with Fickian shifting matches the series solution") {
+  using Shifted = PoiseuilleWith<sph::FickianShifting<S, D>>;
+  const Shifted setup{80};
+  auto solver = setup.make();
+  require_stable(solver.run_until(1.0, 100000, [](auto&) {}));
+  const S err = setup.series_error(solver, false);
+  MESSAGE("Poiseuille with Fickian shifting, steady, dx = L/"
+          << setup.n << ": max |v - v_series| / vmax = " << err << " ("
+          << solver.counters().shift_sorts << " extra sorts)");
+  CHECK(err <= 0.02);
+  CHECK(solver.fluid_count() == std::size_t((setup.n - 1) * Shifted::columns));
 }
 
 // Verification of the code rather than of the model: the steady state the solver reaches is

@@ -41,11 +41,19 @@ MARIN dam break with a box obstacle (Kleefsman et al. 2005), weakly compressible
 Options (default in brackets; "scene:" marks the default scene's [run] value):
   --case N            seed paper's case, 1..12: 1-4 predictor-corrector, 5-8 Verlet,
                       9-12 symplectic; in each group (no filter, artificial),
-                      (no filter, laminar+sps), (MLS, artificial), (MLS, laminar+sps)
+                      (no filter, laminar+sps), (MLS, artificial), (MLS, laminar+sps);
+                      13: the recommended composition for this scene, symplectic +
+                      delta-SPH + artificial alpha 0.01 + fickian shifting (the paper's
+                      cases are unstable or late; see docs/dambreak.md, "Case 13")
   --integrator NAME   predictor-corrector | verlet | symplectic  [symplectic]
   --filter NAME       none | mls | delta-sph                     [none]
   --viscosity NAME    artificial | laminar+sps                   [artificial]
   --kernel NAME       wendland | cubic                           [wendland]
+  --shifting NAME     none | fickian: particle shifting (Lind et al. 2012, Skillen et
+                      al. 2013) with a free-surface correction; fickian needs the
+                      wendland kernel                            [none]
+  --sound-speed C     c0 in m/s, in (0, 1000]; overrides the scene's [fluid] value
+                                                      [scene: 10 sqrt(g H)]
   --dx M              particle spacing in metres, in [0.005, 0.2] [scene: 0.04]
   --particles N       approximate total particles (sets dx), in [1000, 5e7]
   --h-over-dx R       smoothing length in particle spacings, in [1, 3] [1.3]
@@ -138,9 +146,10 @@ extern "C" void request_stop(int signal) {
 
 /// Options that define the scene or the composition: fixed by a checkpoint on --resume.
 const std::set<std::string> scene_options{
-    "--scene",  "--measured",     "--case",         "--integrator",   "--filter",     "--viscosity",
-    "--kernel", "--dx",           "--particles",    "--h-over-dx",    "--courant",    "--alpha",
-    "--half",   "--density-band", "--min-distance", "--sample-every", "--exclude-max"};
+    "--scene",        "--measured",     "--case",         "--integrator",  "--filter",
+    "--viscosity",    "--kernel",       "--shifting",     "--sound-speed", "--dx",
+    "--particles",    "--h-over-dx",    "--courant",      "--alpha",       "--half",
+    "--density-band", "--min-distance", "--sample-every", "--exclude-max"};
 
 /// One option as given on the command line: its name and value ("" for a flag).
 struct Given {
@@ -154,18 +163,14 @@ std::vector<Given> parse_command_line(const std::vector<std::string>& args, bool
   CLI::App app{"sph-dambreak"};
   app.set_help_flag();  // --help prints `usage`, not CLI11's text
   app.allow_extras();   // unknown options are reported below, in this program's words
-  std::vector<std::string> valued{"--case",         "--integrator",
-                                  "--filter",       "--viscosity",
-                                  "--kernel",       "--dx",
-                                  "--particles",    "--h-over-dx",
-                                  "--t-end",        "--max-steps",
-                                  "--courant",      "--alpha",
-                                  "--density-band", "--min-distance",
-                                  "--exclude-max",  "--out",
-                                  "--threads",      "--vtk-every",
-                                  "--sample-every", "--scene",
-                                  "--measured",     "--checkpoint-every",
-                                  "--resume"};
+  std::vector<std::string> valued{
+      "--case",         "--integrator", "--filter",       "--viscosity",
+      "--kernel",       "--dx",         "--shifting",     "--sound-speed",
+      "--particles",    "--h-over-dx",  "--t-end",        "--max-steps",
+      "--courant",      "--alpha",      "--density-band", "--min-distance",
+      "--exclude-max",  "--out",        "--threads",      "--vtk-every",
+      "--sample-every", "--scene",      "--measured",     "--checkpoint-every",
+      "--resume"};
   std::vector<std::string> flags{"-h,--help", "--version", "--half", "--no-progress"};
   if (is_study) {
     valued.insert(valued.end(), {"--dx-list", "--cases"});
@@ -255,8 +260,8 @@ int main(int argc, char** argv) {
       std::cout << "sph-dambreak (sph " << sph::version_string << ")\n";
       return 0;
     } else if (a == "--case") {
-      dambreak::apply_case(o, int(number(a, v, 1, 12, false, "must be an integer in 1..12")));
-      if (std::to_string(o.case_number) != v) bad(a, v, "must be an integer in 1..12");
+      dambreak::apply_case(o, int(number(a, v, 1, 13, false, "must be an integer in 1..13")));
+      if (std::to_string(o.case_number) != v) bad(a, v, "must be an integer in 1..13");
     } else if (a == "--integrator") {
       o.integrator = choice(a, v, {"predictor-corrector", "verlet", "symplectic"});
       o.case_number = 0;
@@ -268,6 +273,10 @@ int main(int argc, char** argv) {
       o.case_number = 0;
     } else if (a == "--kernel") {
       o.kernel = choice(a, v, {"wendland", "cubic"});
+    } else if (a == "--shifting") {
+      o.shifting = choice(a, v, {"none", "fickian"});
+    } else if (a == "--sound-speed") {
+      o.scene.c0 = number(a, v, 0, 1000, true, "must be a speed in m/s in (0, 1000]");
     } else if (a == "--dx") {
       o.dx = number(a, v, 0.005, 0.2, false, "must be a number of metres in [0.005, 0.2]");
     } else if (a == "--particles") {
@@ -333,6 +342,9 @@ int main(int argc, char** argv) {
 #else
   o.threads = 1;
 #endif
+  if (o.shifting != "none" && o.kernel != "wendland") {
+    bad("--shifting", o.shifting, "needs --kernel wendland (the compositions sph-dambreak has)");
+  }
   if (o.half && !o.scene.symmetric_about_mid_width()) {
     bad("--half", o.scene_file,
         "needs a scene symmetric about y = tank width / 2 (water and obstacles mirrored)");

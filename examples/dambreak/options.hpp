@@ -16,6 +16,7 @@ struct Options {
   std::string filter = "none";            // none | mls | delta-sph
   std::string viscosity = "artificial";   // artificial | laminar+sps
   std::string kernel = "wendland";        // wendland | cubic
+  std::string shifting = "none";          // none | fickian
   int case_number = 0;                    // 0: composition given by name
   double dx = 0.04;
   double h_over_dx = 1.3;  // smoothing length / spacing
@@ -38,10 +39,25 @@ struct Options {
   std::string resume;           // checkpoint to continue from ("": start at t = 0)
 };
 
+/// The library's recommended composition for this scene, case 13 (docs/dambreak.md, "Case 13"):
+/// symplectic, delta-SPH, artificial viscosity alpha = recommended_alpha, Fickian shifting.
+inline constexpr int recommended_case = 13;
+inline constexpr double recommended_alpha = 0.01;
+
 /// The seed paper's case n in 1..12: 1-4 predictor-corrector, 5-8 Verlet, 9-12 symplectic; in
 /// each group (no filter, artificial), (no filter, laminar+sps), (MLS, artificial), (MLS,
-/// laminar+sps).
+/// laminar+sps). Case 13 is the recommended composition.
 inline void apply_case(Options& o, int n) {
+  if (n == recommended_case) {
+    o.case_number = n;
+    o.integrator = "symplectic";
+    o.filter = "delta-sph";
+    o.viscosity = "artificial";
+    o.kernel = "wendland";
+    o.shifting = "fickian";
+    o.alpha = recommended_alpha;
+    return;
+  }
   static const char* integrators[3] = {"predictor-corrector", "verlet", "symplectic"};
   const int k = (n - 1) % 4;
   o.case_number = n;
@@ -51,7 +67,8 @@ inline void apply_case(Options& o, int n) {
 }
 
 inline std::string composition_name(const Options& o) {
-  return o.integrator + " + " + o.filter + " + " + o.viscosity;
+  return o.integrator + " + " + o.filter + " + " + o.viscosity +
+         (o.shifting == "none" ? "" : " + " + o.shifting + " shifting");
 }
 
 /// The options that define the scene and the composition, as "key=value" lines: stored in a
@@ -63,7 +80,8 @@ inline std::string scene_signature(const Options& o) {
     return std::string(buf);
   };
   return "integrator=" + o.integrator + "\nfilter=" + o.filter + "\nviscosity=" + o.viscosity +
-         "\nkernel=" + o.kernel + "\ncase=" + std::to_string(o.case_number) + "\ndx=" + num(o.dx) +
+         "\nkernel=" + o.kernel + "\nshifting=" + o.shifting +
+         "\ncase=" + std::to_string(o.case_number) + "\ndx=" + num(o.dx) +
          "\nh_over_dx=" + num(o.h_over_dx) + "\ncourant=" + num(o.courant) +
          "\nalpha=" + num(o.alpha) + "\ndensity_band=" + num(o.density_band) +
          "\nmin_distance=" + num(o.min_distance) +
@@ -103,6 +121,8 @@ inline void options_from_checkpoint(const std::string& path, Options& o) {
       o.viscosity = value;
     else if (key == "kernel")
       o.kernel = value;
+    else if (key == "shifting")
+      o.shifting = value;
     else if (key == "case")
       o.case_number = std::stoi(value);
     else if (key == "dx")

@@ -78,10 +78,11 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
                           {"value", json_number(e.value)}});
   }
   Json run;
-  run["composition"] = {
-      {"case", o.case_number},    {"integrator", o.integrator}, {"filter", o.filter},
-      {"viscosity", o.viscosity}, {"kernel", o.kernel},         {"xsph", 0.5},
-      {"boundary", "dynamic"},    {"scalar", "float"},          {"half", o.half}};
+  run["composition"] = {{"case", o.case_number},  {"integrator", o.integrator},
+                        {"filter", o.filter},     {"viscosity", o.viscosity},
+                        {"kernel", o.kernel},     {"xsph", 0.5},
+                        {"shifting", o.shifting}, {"boundary", "dynamic"},
+                        {"scalar", "float"},      {"half", o.half}};
   run["dx"] = json_number(r.dx);
   run["h"] = json_number(r.h);
   run["c0"] = json_number(r.c0);

@@ -10,6 +10,7 @@
 #include <optional>
 #include <sph/sph.hpp>
 #include <string>
+#include <type_traits>
 
 #include "common/output_folder.hpp"
 #include "metrics.hpp"
@@ -203,41 +204,61 @@ RunResult run_predictor_corrector(const Options& o);
 RunResult run_verlet(const Options& o);
 RunResult run_symplectic(const Options& o);
 
-/// Dispatches the run-time choice of filter, viscosity and kernel to a compile-time
-/// composition for integrator I.
+/// Dispatches the run-time choice of filter, viscosity, kernel and shifting to a compile-time
+/// composition for integrator I. Shifting is composed with the Wendland kernel only (main.cpp
+/// refuses the others), which keeps each integrator's translation unit at 18 solvers.
 template <template <class, int> class I, class Integrator>
 RunResult run_with_integrator(const Options& o, Integrator integrator) {
   auto with_kernel = [&]<class K>(K*) -> RunResult {
     auto with_visc = [&]<class V>(V*) -> RunResult {
       auto with_filter = [&]<class F>(F*) -> RunResult {
-        using Solver = sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, sph::DynamicBoundary<S>,
-                                   sph::Xsph<S>>;
-        return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
-          V visc = [&] {
-            if constexpr (V::uses_sps) {
-              return V({.nu0 = S(o.scene.nu), .h = h, .dl = dx});
-            } else {
-              return V({.alpha = S(o.alpha), .h = h, .c0 = c0});
-            }
-          }();
-          F filter = [&] {
-            if constexpr (F::diffuses) {
-              return F(
-                  {.delta = S(0.1), .h = h, .c0 = c0, .rho0 = S(o.scene.rho0), .g = S(o.scene.g)});
-            } else if constexpr (F::reinitialises) {
-              return F(30);
-            } else {
-              return F{};
-            }
-          }();
-          return typename Solver::ComponentsType{K(h),
-                                                 eos,
-                                                 visc,
-                                                 filter,
-                                                 integrator,
-                                                 sph::DynamicBoundary<S>(S(o.scene.rho0)),
-                                                 sph::Xsph<S>(S(0.5))};
-        });
+        auto with_shifting = [&]<class Sh>(Sh*) -> RunResult {
+          using Solver = sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, sph::DynamicBoundary<S>,
+                                     sph::Xsph<S>, Sh>;
+          return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
+            V visc = [&] {
+              if constexpr (V::uses_sps) {
+                return V({.nu0 = S(o.scene.nu), .h = h, .dl = dx});
+              } else {
+                return V({.alpha = S(o.alpha), .h = h, .c0 = c0});
+              }
+            }();
+            F filter = [&] {
+              if constexpr (F::diffuses) {
+                return F({.delta = S(0.1),
+                          .h = h,
+                          .c0 = c0,
+                          .rho0 = S(o.scene.rho0),
+                          .g = S(o.scene.g)});
+              } else if constexpr (F::reinitialises) {
+                return F(30);
+              } else {
+                return F{};
+              }
+            }();
+            Sh shifting = [&] {
+              if constexpr (Sh::enabled) {
+                return Sh({.h = h});
+              } else {
+                return Sh{};
+              }
+            }();
+            return typename Solver::ComponentsType{K(h),
+                                                   eos,
+                                                   visc,
+                                                   filter,
+                                                   integrator,
+                                                   sph::DynamicBoundary<S>(S(o.scene.rho0)),
+                                                   sph::Xsph<S>(S(0.5)),
+                                                   shifting};
+          });
+        };
+        if constexpr (std::is_same_v<K, sph::WendlandC2<S, D>>) {
+          if (o.shifting == "fickian") {
+            return with_shifting(static_cast<sph::FickianShifting<S, D>*>(nullptr));
+          }
+        }
+        return with_shifting(static_cast<sph::NoShifting*>(nullptr));
       };
       if (o.filter == "mls") return with_filter(static_cast<sph::MlsFilter*>(nullptr));
       if (o.filter == "delta-sph") return with_filter(static_cast<sph::DeltaSph<S>*>(nullptr));

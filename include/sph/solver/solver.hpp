@@ -149,6 +149,9 @@ requires(D == 2 || D == 3) class Solver {
   }
 
   /// dt = C min(dt_f, dt_cv) (Monaghan & Kos 1999), and 0.125 h^2 / nu with laminar viscosity.
+  /// dt_f = sqrt(h / |a|max); dt_cv = h / (c_max + mu_max), with c_max the largest local sound
+  /// speed c(rho_a) of a fluid particle (at least c(rho0)), as SPHysics takes c_a per particle:
+  /// a compressed jet has a faster sound speed than the reference one.
   /// Also dt <= 0.45 skin / |v|max (the larger of v and the XSPH drift velocity that moves the
   /// particle): no pair closes in by more than 0.9 skin within a step, so
   /// the cell lists built at its start stay valid. With the default skin this limit binds
@@ -368,14 +371,19 @@ requires(D == 2 || D == 3) class Solver {
     }
   }
 
-  /// p / rho^2 of every particle, mirror ghosts included, from the equation of state.
+  /// p / rho^2 of every particle, mirror ghosts included, from the equation of state, and the
+  /// largest sound speed of a fluid particle, for the time step.
   void update_pressure_terms() {
     const std::ptrdiff_t n = std::ptrdiff_t(s_.nb + s_.nf + s_.ng);
-#pragma omp parallel for schedule(static)
+    const std::ptrdiff_t fb = std::ptrdiff_t(s_.nb), fe = std::ptrdiff_t(s_.nb + s_.nf);
+    S c_max = 0;
+#pragma omp parallel for schedule(static) reduction(max : c_max)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       const S r = s_.rho[std::size_t(i)];
       s_.pr[std::size_t(i)] = c_.eos.pressure(r) / (r * r);
+      if (i >= fb && i < fe) c_max = std::max(c_max, c_.eos.sound_speed(r));
     }
+    c_max_ = c_max;
   }
 
   /// Wraps periodic axes, reflects at the symmetry plane, sorts the fluid by cell (the
@@ -406,7 +414,7 @@ requires(D == 2 || D == 3) class Solver {
   /// Keeps what the fluid pass found for the time step and the monitor.
   void record(const detail::FluidPassResult<S>& r) {
     dt_force_ = r.amax2 > 0 ? std::sqrt(p_.h / std::sqrt(r.amax2)) : std::numeric_limits<S>::max();
-    dt_cv_ = p_.h / (c_.eos.sound_speed(p_.rho0) + r.mu_max);
+    dt_cv_ = p_.h / (std::max(c_max_, c_.eos.sound_speed(p_.rho0)) + r.mu_max);
     dt_skin_ = r.vmax2 > 0 ? S(0.45) * skin_ / std::sqrt(r.vmax2) : std::numeric_limits<S>::max();
     closest_r2_ = r.r2_min;
     closest_particle_ = r.closest;
@@ -450,6 +458,7 @@ requires(D == 2 || D == 3) class Solver {
   std::array<std::vector<S>, D> shift_;
   S dt_force_ = std::numeric_limits<S>::max(), dt_cv_ = std::numeric_limits<S>::max();
   S dt_skin_ = std::numeric_limits<S>::max();
+  S c_max_ = 0;  ///< the largest fluid sound speed at the last rate evaluation
   S closest_r2_ = std::numeric_limits<S>::max();
   std::size_t closest_particle_ = 0;
   double time_ = 0;
