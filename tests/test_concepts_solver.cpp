@@ -1,10 +1,12 @@
 /// Compile-time tests of the component concepts the solver is composed from: sph::Viscosity
 /// (and SpsViscosity), sph::DensityTreatment (DensityFilter, DensityDiffusion),
-/// sph::BoundaryTreatment, sph::TransportCorrection, sph::IntegrableSystem and sph::Integrator.
+/// sph::BoundaryTreatment, sph::TransportCorrection, sph::ParticleShifting, sph::IntegrableSystem
+/// and sph::Integrator.
 /// For each, a minimal user type that models it, one that does not, and the library's types;
 /// then a solver composed only of user components runs a few steps.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -283,6 +285,45 @@ static_assert(sph::TransportCorrection<sph::NoXsph>, "NoXsph models TransportCor
 static_assert(sph::TransportCorrection<sph::Xsph<double>>,
               "Xsph<double> models TransportCorrection");
 static_assert(sph::TransportCorrection<sph::Xsph<float>>, "Xsph<float> models TransportCorrection");
+
+// ---- ParticleShifting ----
+
+/// Shifting by a fixed fraction of h along -grad C wherever the support is full, written by a
+/// user (as Xu et al. 2009 shift by a fixed magnitude).
+struct FixedShiftUser {
+  using scalar_type = double;
+  static constexpr int dimension = 2;
+  static constexpr bool enabled = true;
+  static constexpr const char* name = "fixed";
+  explicit FixedShiftUser(double h = 0.013) : h_(h) {}
+  double h() const { return h_; }
+  sph::Vec<double, 2> displacement(const sph::ShiftSums<double, 2>& sums, double, double) const {
+    const double g = sums.grad_c.norm();
+    return sums.div_r > 1.9 && g > 0 ? sph::Vec<double, 2>(-0.001 * h_ * sums.grad_c / g)
+                                     : sph::Vec<double, 2>::Zero();
+  }
+  double h_;
+};
+
+/// Enabled, with a displacement but no h() the solver could check.
+struct ShiftWithoutH {
+  using scalar_type = double;
+  static constexpr int dimension = 2;
+  static constexpr bool enabled = true;
+  static constexpr const char* name = "no h";
+  sph::Vec<double, 2> displacement(const sph::ShiftSums<double, 2>&, double, double) const {
+    return sph::Vec<double, 2>::Zero();
+  }
+};
+
+static_assert(sph::ParticleShifting<FixedShiftUser, 2>,
+              "a minimal user shifting law must model ParticleShifting");
+static_assert(!sph::ParticleShifting<FixedShiftUser, 3>,
+              "a 2D shifting law does not model ParticleShifting in 3D");
+static_assert(!sph::ParticleShifting<ShiftWithoutH, 2>, "an enabled shifting law needs h()");
+static_assert(sph::ParticleShifting<sph::NoShifting, 3>, "NoShifting models ParticleShifting");
+static_assert(sph::ParticleShifting<sph::FickianShifting<float, 3>, 3>,
+              "FickianShifting<float, 3> models ParticleShifting in 3D");
 
 // ---- IntegrableSystem and Integrator ----
 
@@ -578,4 +619,49 @@ TEST_CASE("concepts: a user filter, boundary and transport plug in without solve
   CHECK(same);
   // the user's boundary rate is summed: walls under moving water change density
   CHECK(walls_moved);
+}
+
+TEST_CASE("concepts: a user shifting law plugs in without solver changes") {
+  // The same still block with and without the user's law: the shifting pass runs it, moving
+  // the fluid particles whose support is full by exactly 0.001 h per step, and no others.
+  using S = double;
+  const S h = BlockScene::h, c0 = BlockScene::c0;
+  BlockScene scene;
+  using Visc = sph::ArtificialViscosity<S>;
+  using Integ = sph::Symplectic<S, 2>;
+  using Bound = sph::DynamicBoundary<S>;
+  sph::Solver<S, 2, K2, sph::Tait<S>, Visc, sph::NoDensityTreatment, Integ, Bound, sph::NoXsph,
+              FixedShiftUser>
+      shifted({K2(h),
+               sph::Tait<S>(1000, c0),
+               Visc({.alpha = 0.1, .h = h, .c0 = c0}),
+               {},
+               Integ{},
+               Bound(1000),
+               {},
+               FixedShiftUser(h)},
+              scene.par, scene.init);
+  sph::Solver<S, 2, K2, sph::Tait<S>, Visc, sph::NoDensityTreatment, Integ, Bound> plain(
+      {K2(h),
+       sph::Tait<S>(1000, c0),
+       Visc({.alpha = 0.1, .h = h, .c0 = c0}),
+       {},
+       Integ{},
+       Bound(1000)},
+      scene.par, scene.init);
+  REQUIRE(!shifted.step());
+  REQUIRE(!plain.step());
+  // Both sort the same way at the start of the step and do not sort again (a shift of 0.001 h
+  // is far below skin/2), so index i is the same particle in both.
+  CHECK(shifted.counters().shift_sorts == 0);
+  int moved = 0;
+  double largest = 0;
+  for (std::size_t i = 0; i < shifted.size(); ++i) {
+    REQUIRE(shifted.id(i) == plain.id(i));
+    const double d = (shifted.position(i) - plain.position(i)).norm();
+    largest = std::max(largest, d);
+    if (d > 1e-6 * h) ++moved;
+  }
+  CHECK(moved > 0);
+  CHECK(largest == doctest::Approx(0.001 * h).epsilon(1e-6));
 }

@@ -102,11 +102,18 @@ TEST_CASE("probe: a floor sensor under still water reads the hydrostatic pressur
   const S H = 0.3;
   const Sol s = still_water(0.4, 0.8, H);
   const sph::Vec<double, D> up(0, 1);
-  // Read one smoothing length above the floor: rho0 g (H - h), within 1 % (the kernel
-  // support there is cut by the floor, which tilts the Shepard weights upwards).
+  // Read 1.5 smoothing lengths above the floor (the default): rho0 g (H - 1.5 h), within 1 %.
   const double p = sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), up);
-  CHECK(p == doctest::Approx(rho0 * g * (H - h)).epsilon(0.01));
+  CHECK(p == doctest::Approx(rho0 * g * (H - 1.5 * h)).epsilon(0.01));
+  // One smoothing length above it, rho0 g (H - h), within 1 % too (the kernel support there is
+  // cut by the floor, which tilts the Shepard weights upwards).
+  const double p1 = sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), up, {.offset_h = 1});
+  CHECK(p1 == doctest::Approx(rho0 * g * (H - h)).epsilon(0.01));
   CHECK(sph::wall_pressure(s, sph::Vec<double, D>(0.7, 0.0), up) == 0);  // dry floor
+  // At the free surface the kernel sum is about 0.5: above it a reading is refused as dry.
+  CHECK(sph::wall_pressure(s, sph::Vec<double, D>(0.2, H + 0.5 * h), up, {.offset_h = 0}) == 0);
   CHECK_THROWS_AS(sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), sph::Vec<double, D>(0, 2)),
+                  sph::invalid_argument);
+  CHECK_THROWS_AS(sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), up, {.offset_h = 4}),
                   sph::invalid_argument);
 }

@@ -170,8 +170,9 @@ void hydrostatic_tank(const char* label) {
                                        << " Pa, error " << 100 * (p - ref) / ref << " %");
   }
   const S p_mid = p_sum / samples, ref_mid = ref_sum / samples;
-  MESSAGE("hydrostatic tank (" << std::string(label) << "): " << solver.counters().steps << " steps, surface "
-                               << surface_of(solver) << " m (H = " << H << "), |v|max = " << vmax
+  MESSAGE("hydrostatic tank (" << std::string(label) << "): " << solver.counters().steps
+                               << " steps, surface " << surface_of(solver) << " m (H = " << H
+                               << "), |v|max = " << vmax
                                << " m/s; mid depth, mean over t in [0.5, 1] s: p = " << p_mid
                                << " Pa, rho0 g d = " << ref_mid << " Pa, error "
                                << 100 * (p_mid - ref_mid) / ref_mid << " %; wall "

@@ -50,12 +50,48 @@ inline double first_time_above(const std::vector<double>& t, const std::vector<d
   return NAN;
 }
 
+/// The first t in [t_begin, t_end] at which v exceeds level (NaN if none).
+inline double first_time_above_after(const std::vector<double>& t, const std::vector<double>& v,
+                                     double level, double t_begin, double t_end) {
+  for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
+    if (t[k] >= t_begin && v[k] > level) return t[k];
+  }
+  return NAN;
+}
+
+/// The peak over [0, t_end] of the moving average of (t, v) over a centred window of width
+/// `window` seconds (the mean of the samples within window/2 of each sample): what a transducer
+/// of that response time would read, the same for a sampled simulation and a measurement
+/// (NaN if none).
+inline double averaged_peak(const std::vector<double>& t, const std::vector<double>& v,
+                            double window, double t_end) {
+  double best = NAN;
+  std::size_t lo = 0, hi = 0;
+  double sum = 0;
+  for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
+    while (hi < t.size() && t[hi] <= t[k] + window / 2) sum += v[hi++];
+    while (t[lo] < t[k] - window / 2) sum -= v[lo++];
+    const double mean = sum / double(hi - lo);
+    if (std::isnan(best) || mean > best) best = mean;
+  }
+  return best;
+}
+
+/// Where the reflected waves are read (the timings of issue 13's table): the wave reflected
+/// from the far wall back at H4 (first > 0.16 m after 2.3 s) and the second bore at H2 (first
+/// > 0.2 m after 4.3 s); the pressure peak averaged over 10 ms.
+inline constexpr double h4_return_level = 0.16, h4_return_after = 2.3;
+inline constexpr double h2_second_level = 0.2, h2_second_after = 4.3;
+inline constexpr double p1_average_window = 0.01;
+
 /// The result of one run against the measured series; NaN where not computed.
 struct Metrics {
   double nrmse_h2 = NAN, nrmse_h4 = NAN, h2_arrival = NAN;
   double p1_peak = NAN, p1_peak_time = NAN, p1_arrival = NAN;
   double measured_h2_arrival = NAN, measured_p1_peak = NAN, measured_p1_peak_time = NAN,
          measured_p1_arrival = NAN;
+  double h4_return = NAN, h2_second = NAN, p1_peak_10ms = NAN;
+  double measured_h4_return = NAN, measured_h2_second = NAN, measured_p1_peak_10ms = NAN;
 };
 
 /// Metrics over [0, t_end] (t_end: the time the run reached); the simulated series is
@@ -94,11 +130,26 @@ inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const S
   if (!sim_h.t.empty()) {
     if (h2 >= 0 && mh2 >= 0) m.nrmse_h2 = nrmse(h2, mh2);
     if (h4 >= 0 && mh4 >= 0) m.nrmse_h4 = nrmse(h4, mh4);
-    if (h2 >= 0)
-      m.h2_arrival = first_time_above(sim_h.t, sim_h.columns[std::size_t(h2)], 0.02, t_end);
+    if (h2 >= 0) {
+      const auto& v = sim_h.columns[std::size_t(h2)];
+      m.h2_arrival = first_time_above(sim_h.t, v, 0.02, t_end);
+      m.h2_second = first_time_above_after(sim_h.t, v, h2_second_level, h2_second_after, t_end);
+    }
+    if (h4 >= 0) {
+      m.h4_return = first_time_above_after(sim_h.t, sim_h.columns[std::size_t(h4)], h4_return_level,
+                                           h4_return_after, t_end);
+    }
   }
-  if (mh2 >= 0)
-    m.measured_h2_arrival = first_time_above(meas.t, meas.columns[std::size_t(mh2)], 0.02, t_end);
+  if (mh2 >= 0) {
+    const auto& v = meas.columns[std::size_t(mh2)];
+    m.measured_h2_arrival = first_time_above(meas.t, v, 0.02, t_end);
+    m.measured_h2_second =
+        first_time_above_after(meas.t, v, h2_second_level, h2_second_after, t_end);
+  }
+  if (mh4 >= 0) {
+    m.measured_h4_return = first_time_above_after(meas.t, meas.columns[std::size_t(mh4)],
+                                                  h4_return_level, h4_return_after, t_end);
+  }
   auto peak = [&](const std::vector<double>& t, const std::vector<double>& v, double& value,
                   double& when) {
     for (std::size_t k = 0; k < t.size() && t[k] <= t_end; ++k) {
@@ -111,10 +162,14 @@ inline Metrics compute_metrics(const Series& sim_h, const Series& sim_p, const S
   if (!sim_p.t.empty() && p1 >= 0) {
     peak(sim_p.t, sim_p.columns[std::size_t(p1)], m.p1_peak, m.p1_peak_time);
     m.p1_arrival = first_time_above(sim_p.t, sim_p.columns[std::size_t(p1)], 1000, t_end);
+    m.p1_peak_10ms =
+        averaged_peak(sim_p.t, sim_p.columns[std::size_t(p1)], p1_average_window, t_end);
   }
   if (mp1 >= 0) {
     peak(meas.t, meas.columns[std::size_t(mp1)], m.measured_p1_peak, m.measured_p1_peak_time);
     m.measured_p1_arrival = first_time_above(meas.t, meas.columns[std::size_t(mp1)], 1000, t_end);
+    m.measured_p1_peak_10ms =
+        averaged_peak(meas.t, meas.columns[std::size_t(mp1)], p1_average_window, t_end);
   }
   return m;
 }

@@ -132,7 +132,7 @@ class Recorder {
       const Point& x = sensors_[k].position;
       const Point& n = sensors_[k].normal;
       const double pk = sph::wall_pressure(s, Eigen::Vector3d(x[0], x[1], x[2]),
-                                           Eigen::Vector3d(n[0], n[1], n[2]));
+                                           Eigen::Vector3d(n[0], n[1], n[2]), sensor_reading_);
       pressure_file_ << ',' << pk;
       pressures_.columns[k].push_back(pk);
     }
@@ -182,8 +182,9 @@ class Recorder {
  private:
   const Scene& scene_;
   std::filesystem::path gauges_path_, pressure_path_, out_;
-  std::vector<Gauge> gauges_;    // the probes as sampled (mirrored in the half model)
-  std::vector<Sensor> sensors_;  // idem
+  std::vector<Gauge> gauges_;                 // the probes as sampled (mirrored in the half model)
+  sph::WallPressureSettings sensor_reading_;  // the library's defaults (run.json says them)
+  std::vector<Sensor> sensors_;               // idem
   Series heights_, pressures_;
   std::ofstream gauges_file_, pressure_file_;
   std::uint64_t gauges_bytes_ = 0, pressure_bytes_ = 0;  // at the checkpoint resumed from

@@ -83,6 +83,13 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
                         {"kernel", o.kernel},     {"xsph", 0.5},
                         {"shifting", o.shifting}, {"boundary", "dynamic"},
                         {"scalar", "float"},      {"half", o.half}};
+  const sph::WallPressureSettings sensor;  // what recording.hpp reads the sensors with
+  run["sensor_reading"] = {
+      {"method",
+       "Shepard interpolation of the fluid pressure at offset_h smoothing lengths from the face "
+       "along its normal (sph::wall_pressure); 0 where the kernel sum is below min_kernel_sum"},
+      {"offset_h", sensor.offset_h},
+      {"min_kernel_sum", sensor.min_kernel_sum}};
   run["dx"] = json_number(r.dx);
   run["h"] = json_number(r.h);
   run["c0"] = json_number(r.c0);
@@ -119,7 +126,13 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
       {"p1_first_above_1kPa", json_number(m.p1_arrival)},
       {"measured_p1_peak", json_number(m.measured_p1_peak)},
       {"measured_p1_peak_time", json_number(m.measured_p1_peak_time)},
-      {"measured_p1_first_above_1kPa", json_number(m.measured_p1_arrival)}};
+      {"measured_p1_first_above_1kPa", json_number(m.measured_p1_arrival)},
+      {"h4_return_bore", json_number(m.h4_return)},
+      {"measured_h4_return_bore", json_number(m.measured_h4_return)},
+      {"h2_second_bore", json_number(m.h2_second)},
+      {"measured_h2_second_bore", json_number(m.measured_h2_second)},
+      {"p1_peak_10ms_mean", json_number(m.p1_peak_10ms)},
+      {"measured_p1_peak_10ms_mean", json_number(m.measured_p1_peak_10ms)}};
   std::ofstream(path) << run.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
 }
 
@@ -142,6 +155,10 @@ inline void print_result(const Options& o, const RunResult& r) {
             << m.p1_peak << " Pa at " << m.p1_peak_time << " s (measured " << m.measured_p1_peak
             << " at " << m.measured_p1_peak_time << "), > 1 kPa at " << m.p1_arrival
             << " s (measured " << m.measured_p1_arrival << ")\n"
+            << "  H4 return bore at " << m.h4_return << " s (measured " << m.measured_h4_return
+            << "), H2 second bore at " << m.h2_second << " s (measured " << m.measured_h2_second
+            << "); P1 peak of the 10 ms mean " << m.p1_peak_10ms << " Pa (measured "
+            << m.measured_p1_peak_10ms << ")\n"
             << "  outputs in " << o.out << "\n";
 }
 

@@ -8,26 +8,39 @@
 
 namespace sph {
 
+/// How wall_pressure reads a sensor.
+struct WallPressureSettings {
+  /// Distance from the wall along its normal, in smoothing lengths, in [0, 3]: 1.5 h with
+  /// dynamic boundary particles, as DualSPHysics' MeasureTool is used for wall pressure (the
+  /// kernel support there reaches into the wall particles by less than 0.5 h).
+  double offset_h = 1.5;
+  /// Kernel sum below which the point counts as dry (p = 0), in [0, 1]: 0.5, the threshold
+  /// of DualSPHysics' MeasureTool, so that a few splash particles do not make a reading.
+  double min_kernel_sum = 0.5;
+};
+
 /// Pressure at a sensor at `position` on a wall whose unit normal `normal` points into the
 /// fluid: the Shepard interpolation (shepard_interpolation) of the fluid particles' pressures
-/// at the point one smoothing length into the fluid,
+/// at the point offset_h smoothing lengths into the fluid,
 ///
-///   x = position + h normal,   p = sum_b p_b V_b W(|x - x_b|, h) / sum_b V_b W(|x - x_b|, h),
+///   x = position + offset_h h normal,   p = sum_b p_b V_b W(|x - x_b|, h) / sum_b V_b W(|x - x_b|,
+///   h),
 ///
-/// the closest point to the wall where the fluid's kernel support is not cut by it (the wall
-/// particles' pressures are not part of the fluid's). 0 where x is dry: a kernel sum below
-/// min_kernel_sum in [0, 1].
+/// over the fluid particles only (the wall particles' pressures are not part of the fluid's).
+/// 0 where x is dry: a kernel sum below min_kernel_sum.
 template <class Solver>
 double wall_pressure(const Solver& s, const Vec<double, Solver::dimension>& position,
-                     const Vec<double, Solver::dimension>& normal, double min_kernel_sum = 0.1) {
+                     const Vec<double, Solver::dimension>& normal,
+                     const WallPressureSettings& settings = {}) {
   constexpr int D = Solver::dimension;
   detail::require(std::abs(normal.norm() - 1) < 1e-6, "sensor normal length", normal.norm(),
                   "must be 1 (a unit vector into the fluid)");
-  const double off = double(s.parameters().h);
+  detail::require_in_range("sensor offset_h", settings.offset_h, 0.0, 3.0);
+  const double off = settings.offset_h * double(s.parameters().h);
   Vec<double, D> x;
   for (int d = 0; d < D; ++d) x[d] = position[d] + off * normal[d];
   const auto p = shepard_interpolation(
-      s, x, [&](std::size_t j) { return s.pressure(j); }, min_kernel_sum);
+      s, x, [&](std::size_t j) { return s.pressure(j); }, settings.min_kernel_sum);
   return p ? *p : 0.0;
 }
 
