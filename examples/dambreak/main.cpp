@@ -61,6 +61,8 @@ Options (default in brackets; "scene:" marks the default scene's [run] value):
   --max-steps N       stop after N steps, >= 1                   [unlimited]
   --courant C         Courant number, in (0, 1]                  [0.2]
   --alpha A           artificial viscosity alpha, in [0, 10]     [0.1]
+  --xsph E            XSPH epsilon (positions move with v + E times the mean
+                      relative velocity of the neighbours), in [0, 1] [0.5]
   --density-band B    monitor: fail when a fluid density leaves rho0 (1 -+ B),
                       in (0, 1]                                  [0.3]
   --min-distance F    monitor: fail when two particles are closer than F dx,
@@ -146,10 +148,10 @@ extern "C" void request_stop(int signal) {
 
 /// Options that define the scene or the composition: fixed by a checkpoint on --resume.
 const std::set<std::string> scene_options{
-    "--scene",        "--measured",     "--case",         "--integrator",  "--filter",
-    "--viscosity",    "--kernel",       "--shifting",     "--sound-speed", "--dx",
-    "--particles",    "--h-over-dx",    "--courant",      "--alpha",       "--half",
-    "--density-band", "--min-distance", "--sample-every", "--exclude-max"};
+    "--scene",     "--measured",     "--case",         "--integrator",   "--filter",
+    "--viscosity", "--kernel",       "--shifting",     "--sound-speed",  "--dx",
+    "--particles", "--h-over-dx",    "--courant",      "--alpha",        "--xsph",
+    "--half",      "--density-band", "--min-distance", "--sample-every", "--exclude-max"};
 
 /// One option as given on the command line: its name and value ("" for a flag).
 struct Given {
@@ -164,12 +166,11 @@ std::vector<Given> parse_command_line(const std::vector<std::string>& args, bool
   app.set_help_flag();  // --help prints `usage`, not CLI11's text
   app.allow_extras();   // unknown options are reported below, in this program's words
   std::vector<std::string> valued{
-      "--case",         "--integrator", "--filter",       "--viscosity",
-      "--kernel",       "--dx",         "--shifting",     "--sound-speed",
-      "--particles",    "--h-over-dx",  "--t-end",        "--max-steps",
-      "--courant",      "--alpha",      "--density-band", "--min-distance",
-      "--exclude-max",  "--out",        "--threads",      "--vtk-every",
-      "--sample-every", "--scene",      "--measured",     "--checkpoint-every",
+      "--case",         "--integrator",   "--filter",      "--viscosity", "--kernel",
+      "--dx",           "--shifting",     "--sound-speed", "--particles", "--h-over-dx",
+      "--t-end",        "--max-steps",    "--courant",     "--alpha",     "--xsph",
+      "--density-band", "--min-distance", "--exclude-max", "--out",       "--threads",
+      "--vtk-every",    "--sample-every", "--scene",       "--measured",  "--checkpoint-every",
       "--resume"};
   std::vector<std::string> flags{"-h,--help", "--version", "--half", "--no-progress"};
   if (is_study) {
@@ -292,6 +293,8 @@ int main(int argc, char** argv) {
       o.courant = number(a, v, 0, 1, true, "must be a number in (0, 1]");
     } else if (a == "--alpha") {
       o.alpha = number(a, v, 0, 10, false, "must be a number in [0, 10]");
+    } else if (a == "--xsph") {
+      o.xsph = number(a, v, 0, 1, false, "must be a number in [0, 1]");
     } else if (a == "--density-band") {
       o.density_band = number(a, v, 0, 1, true, "must be a fraction in (0, 1]");
     } else if (a == "--min-distance") {

@@ -24,6 +24,7 @@ struct Options {
   long max_steps = 100000000;
   double courant = 0.2;
   double alpha = 0.1;
+  double xsph = 0.5;          // XSPH epsilon, SPHysics' 0.5
   double density_band = 0.3;  // monitor: fluid density must stay in rho0 (1 -+ band)
   double min_distance = 0;    // monitor: pairs closer than this fraction of dx fail (0: off)
   long exclude_max = 0;       // monitor: fluid particles that may be removed instead (0: none)
@@ -83,8 +84,8 @@ inline std::string scene_signature(const Options& o) {
          "\nkernel=" + o.kernel + "\nshifting=" + o.shifting +
          "\ncase=" + std::to_string(o.case_number) + "\ndx=" + num(o.dx) +
          "\nh_over_dx=" + num(o.h_over_dx) + "\ncourant=" + num(o.courant) +
-         "\nalpha=" + num(o.alpha) + "\ndensity_band=" + num(o.density_band) +
-         "\nmin_distance=" + num(o.min_distance) +
+         "\nalpha=" + num(o.alpha) + "\nxsph=" + num(o.xsph) +
+         "\ndensity_band=" + num(o.density_band) + "\nmin_distance=" + num(o.min_distance) +
          "\nexclude_max=" + std::to_string(o.exclude_max) +
          "\nsample_every=" + num(o.sample_every) + "\nhalf=" + (o.half ? "1" : "0") +
          "\nscene_file=" + o.scene_file + "\nscene=" + o.scene.canonical() + "\n";
@@ -133,6 +134,8 @@ inline void options_from_checkpoint(const std::string& path, Options& o) {
       o.courant = std::stod(value);
     else if (key == "alpha")
       o.alpha = std::stod(value);
+    else if (key == "xsph")
+      o.xsph = std::stod(value);
     else if (key == "density_band")
       o.density_band = std::stod(value);
     else if (key == "min_distance")

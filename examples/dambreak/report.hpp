@@ -80,7 +80,7 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   Json run;
   run["composition"] = {{"case", o.case_number},  {"integrator", o.integrator},
                         {"filter", o.filter},     {"viscosity", o.viscosity},
-                        {"kernel", o.kernel},     {"xsph", 0.5},
+                        {"kernel", o.kernel},     {"xsph", o.xsph},
                         {"shifting", o.shifting}, {"boundary", "dynamic"},
                         {"scalar", "float"},      {"half", o.half}};
   const sph::WallPressureSettings sensor;  // what recording.hpp reads the sensors with

@@ -249,7 +249,7 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
                                                    filter,
                                                    integrator,
                                                    sph::DynamicBoundary<S>(S(o.scene.rho0)),
-                                                   sph::Xsph<S>(S(0.5)),
+                                                   sph::Xsph<S>(S(o.xsph)),
                                                    shifting};
           });
         };
