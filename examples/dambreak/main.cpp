@@ -20,6 +20,7 @@
 #include <omp.h>
 #endif
 
+#include "command_line.hpp"
 #include "common/cli.hpp"
 #include "options.hpp"
 #include "report.hpp"
@@ -29,7 +30,10 @@
 
 namespace {
 
+using dambreak::bad;
+using dambreak::Given;
 using dambreak::Options;
+using dambreak::parse_command_line;
 using dambreak::RunResult;
 
 constexpr const char* usage = R"(usage: sph-dambreak [options]
@@ -95,13 +99,6 @@ Exit status: 0 completed, 2 bad option or unreadable checkpoint, 3 the run was u
 run.json), 4 interrupted by a signal (resume with --resume OUT/checkpoint.sphc).
 )";
 
-[[noreturn]] void bad(const std::string& option, const std::string& value,
-                      const std::string& allowed) {
-  std::cerr << "sph-dambreak: invalid " << option << " '" << value << "': " << allowed
-            << "\n(see --help)\n";
-  std::exit(2);
-}
-
 /// The number value spells, in [lo, hi] ((lo, hi] with open_lo); otherwise exits with status 2
 /// and the message "invalid <option> '<value>': <allowed>".
 double number(const std::string& option, const std::string& value, double lo, double hi,
@@ -141,66 +138,6 @@ const std::set<std::string> scene_options{
     "--scene",  "--measured",     "--case",         "--integrator",   "--filter",     "--viscosity",
     "--kernel", "--dx",           "--particles",    "--h-over-dx",    "--courant",    "--alpha",
     "--half",   "--density-band", "--min-distance", "--sample-every", "--exclude-max"};
-
-/// One option as given on the command line: its name and value ("" for a flag).
-struct Given {
-  std::string name, value;
-};
-
-/// The options of args in command-line order, one entry per occurrence, as CLI11 matches them
-/// (values are checked by the caller, with this program's messages); exits with status 2 on an
-/// unknown option or a missing value.
-std::vector<Given> parse_command_line(const std::vector<std::string>& args, bool is_study) {
-  CLI::App app{"sph-dambreak"};
-  app.set_help_flag();  // --help prints `usage`, not CLI11's text
-  app.allow_extras();   // unknown options are reported below, in this program's words
-  std::vector<std::string> valued{"--case",         "--integrator",
-                                  "--filter",       "--viscosity",
-                                  "--kernel",       "--dx",
-                                  "--particles",    "--h-over-dx",
-                                  "--t-end",        "--max-steps",
-                                  "--courant",      "--alpha",
-                                  "--density-band", "--min-distance",
-                                  "--exclude-max",  "--out",
-                                  "--threads",      "--vtk-every",
-                                  "--sample-every", "--scene",
-                                  "--measured",     "--checkpoint-every",
-                                  "--resume"};
-  std::vector<std::string> flags{"-h,--help", "--version", "--half", "--no-progress"};
-  if (is_study) {
-    valued.insert(valued.end(), {"--dx-list", "--cases"});
-    flags.push_back("--with-delta");
-  }
-  std::set<const CLI::Option*> is_flag;
-  for (const auto& name : valued) {
-    app.add_option(name)->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  }
-  for (const auto& name : flags) is_flag.insert(app.add_flag(name));
-  try {
-    app.parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them reversed
-  } catch (const CLI::ArgumentMismatch&) {
-    // Only an option that ends the command line can lack its value.
-    bad(args.back(), "", "needs a value");
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "sph-dambreak: " << e.what() << "\n(see --help)\n";
-    std::exit(2);
-  }
-  if (!app.remaining().empty()) bad("option", app.remaining().front(), "unknown option");
-  std::vector<Given> given;
-  std::map<const CLI::Option*, std::size_t> occurrence;
-  for (const CLI::Option* opt : app.parse_order()) {
-    const std::size_t k = occurrence[opt]++;
-    const std::string& value = opt->results().at(k);
-    if (!is_flag.count(opt)) {
-      given.push_back({opt->get_name(), value});
-    } else if (value == "true") {  // CLI11's value for a flag given without one
-      given.push_back({opt->get_name(), ""});
-    } else {
-      bad(opt->get_name(), value, "takes no value");
-    }
-  }
-  return given;
-}
 
 }  // namespace
 
