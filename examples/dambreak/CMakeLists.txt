@@ -17,4 +17,8 @@ if(SPH_BUILD_TESTS)
     COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/dambreak_bad_input.py $<TARGET_FILE:sph-dambreak>)
   add_test(NAME dambreak_reliability
     COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/dambreak_reliability.py $<TARGET_FILE:sph-dambreak>)
+  add_test(NAME checkpoint_crash_consistency
+    COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/checkpoint_crash_consistency.py $<TARGET_FILE:sph-dambreak>)
+  add_test(NAME dambreak_output_errors
+    COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/dambreak_output_errors.py $<TARGET_FILE:sph-dambreak>)
 endif()
