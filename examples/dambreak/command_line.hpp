@@ -6,16 +6,29 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace dambreak {
 
+/// A command line parse_command_line refuses; what() is the message after "sph-dambreak: ",
+/// e.g. "invalid --dx '': needs a value".
+class command_line_error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The message bad() prints, after "sph-dambreak: ".
+inline std::string invalid(const std::string& option, const std::string& value,
+                           const std::string& allowed) {
+  return "invalid " + option + " '" + value + "': " + allowed;
+}
+
 /// Prints "sph-dambreak: invalid <option> '<value>': <allowed>" and exits with status 2.
 [[noreturn]] inline void bad(const std::string& option, const std::string& value,
                              const std::string& allowed) {
-  std::cerr << "sph-dambreak: invalid " << option << " '" << value << "': " << allowed
-            << "\n(see --help)\n";
+  std::cerr << "sph-dambreak: " << invalid(option, value, allowed) << "\n(see --help)\n";
   std::exit(2);
 }
 
@@ -25,8 +38,8 @@ struct Given {
 };
 
 /// The options of args in command-line order, one entry per occurrence, as CLI11 matches them
-/// (values are checked by the caller, with this program's messages); exits with status 2 on an
-/// unknown option or a missing value.
+/// (values are checked by the caller, with this program's messages); throws command_line_error
+/// on an unknown option, a missing value or a value given to a flag.
 inline std::vector<Given> parse_command_line(const std::vector<std::string>& args, bool is_study) {
   CLI::App app{"sph-dambreak"};
   app.set_help_flag();  // --help prints `usage`, not CLI11's text
@@ -57,12 +70,13 @@ inline std::vector<Given> parse_command_line(const std::vector<std::string>& arg
     app.parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them reversed
   } catch (const CLI::ArgumentMismatch&) {
     // Only an option that ends the command line can lack its value.
-    bad(args.back(), "", "needs a value");
+    throw command_line_error(invalid(args.back(), "", "needs a value"));
   } catch (const CLI::ParseError& e) {
-    std::cerr << "sph-dambreak: " << e.what() << "\n(see --help)\n";
-    std::exit(2);
+    throw command_line_error(e.what());
   }
-  if (!app.remaining().empty()) bad("option", app.remaining().front(), "unknown option");
+  if (!app.remaining().empty()) {
+    throw command_line_error(invalid("option", app.remaining().front(), "unknown option"));
+  }
   std::vector<Given> given;
   std::map<const CLI::Option*, std::size_t> occurrence;
   for (const CLI::Option* opt : app.parse_order()) {
@@ -73,7 +87,7 @@ inline std::vector<Given> parse_command_line(const std::vector<std::string>& arg
     } else if (value == "true") {  // CLI11's value for a flag given without one
       given.push_back({opt->get_name(), ""});
     } else {
-      bad(opt->get_name(), value, "takes no value");
+      throw command_line_error(invalid(opt->get_name(), value, "takes no value"));
     }
   }
   return given;

@@ -158,7 +158,13 @@ int main(int argc, char** argv) {
     o.t_end = 1;
   }
   if (is_study || is_stability) args.erase(args.begin());
-  const std::vector<Given> given = parse_command_line(args, is_study);
+  std::vector<Given> given;
+  try {
+    given = parse_command_line(args, is_study);
+  } catch (const dambreak::command_line_error& e) {
+    std::cerr << "sph-dambreak: " << e.what() << "\n(see --help)\n";
+    return 2;
+  }
   for (const Given& g : given) {
     if (g.name == "--scene") o.scene_file = g.value;
     if (g.name != "--resume") continue;
