@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cstddef>
 #include <fstream>
+#include <istream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -15,12 +16,8 @@ namespace examples {
 
 /// The rows of a CSV file of numbers: the first `columns` comma-separated numbers of each line,
 /// skipping empty lines, lines starting with '#' (comments) or a letter (a header line), and
-/// lines with fewer numbers; further fields are ignored. Throws std::runtime_error
-/// ("cannot read measured data <path>") when the file cannot be opened.
-inline std::vector<std::vector<double>> read_csv_rows(const std::string& path,
-                                                      std::size_t columns) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read measured data " + path);
+/// lines with fewer numbers; further fields are ignored.
+inline std::vector<std::vector<double>> read_csv_rows(std::istream& in, std::size_t columns) {
   std::vector<std::vector<double>> rows;
   std::string line;
   while (std::getline(in, line)) {
@@ -34,6 +31,15 @@ inline std::vector<std::vector<double>> read_csv_rows(const std::string& path,
     if (complete) rows.push_back(std::move(row));
   }
   return rows;
+}
+
+/// read_csv_rows of the file at path; throws std::runtime_error ("cannot read measured data
+/// <path>") when it cannot be opened.
+inline std::vector<std::vector<double>> read_csv_rows(const std::string& path,
+                                                      std::size_t columns) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read measured data " + path);
+  return read_csv_rows(in, columns);
 }
 
 }  // namespace examples

@@ -3,6 +3,9 @@
 // and the pressure peak (the MARIN scene's H2, H4 and P1).
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <istream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,14 +23,22 @@ struct Series {
 /// Measured series: a CSV whose first column is t [s] and whose next columns are the probes
 /// the scene's [measured] columns name, in that order; lines starting with '#' or a letter
 /// (a header) are skipped.
-inline Series read_measured(const std::string& path, std::size_t columns) {
+inline Series read_measured(std::istream& in, std::size_t columns) {
   Series s;
   s.columns.resize(columns);
-  for (const auto& row : examples::read_csv_rows(path, columns + 1)) {
+  for (const auto& row : examples::read_csv_rows(in, columns + 1)) {
     s.t.push_back(row[0]);
     for (std::size_t k = 0; k < columns; ++k) s.columns[k].push_back(row[k + 1]);
   }
   return s;
+}
+
+/// read_measured of the file at path; throws std::runtime_error ("cannot read measured data
+/// <path>") when it cannot be opened.
+inline Series read_measured(const std::string& path, std::size_t columns) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read measured data " + path);
+  return read_measured(in, columns);
 }
 
 /// Linear interpolation of (t, v) at time x (clamped at the ends).

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -226,12 +227,12 @@ class TableReader {
 
 }  // namespace detail
 
-/// Reads and checks a scene file.
-inline Scene read_scene(const std::string& path) {
+/// Reads and checks a scene given as TOML text; path names it in messages and anchors
+/// [measured] file, which is relative to the scene file.
+inline Scene parse_scene(std::string_view text, const std::string& path) {
   toml::table root;
-  if (!std::ifstream(path)) throw scene_error("scene " + path + ": cannot read the file");
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, std::string_view(path));
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << "scene " << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
@@ -380,6 +381,16 @@ inline Scene read_scene(const std::string& path) {
   }
   top.no_other_keys();
   return s;
+}
+
+/// Reads and checks a scene file.
+inline Scene read_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw scene_error("scene " + path + ": cannot read the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw scene_error("scene " + path + ": cannot read the file");
+  return parse_scene(text.str(), path);
 }
 
 }  // namespace dambreak

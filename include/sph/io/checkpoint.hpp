@@ -200,13 +200,11 @@ inline void write_checkpoint_file(const std::filesystem::path& path, std::string
   std::filesystem::rename(tmp, path);
 }
 
-/// Reads and verifies a checkpoint file; returns its payload. Throws checkpoint_error naming
-/// the file and the reason (missing, not a checkpoint, other version, truncated, corrupted).
-inline std::string read_checkpoint_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw checkpoint_error("sph: cannot open checkpoint " + path.string());
-  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string name = "sph: checkpoint " + path.string();
+/// Verifies the bytes of a checkpoint file (magic, version, size, checksum) and returns its
+/// payload. Throws checkpoint_error naming the file by `path` and the reason (not a
+/// checkpoint, other version, truncated, corrupted).
+inline std::string checkpoint_payload(std::string_view file, const std::string& path) {
+  const std::string name = "sph: checkpoint " + path;
   constexpr std::size_t head = sizeof detail::checkpoint_magic + 4 + 8;
   if (file.size() < head ||
       std::memcmp(file.data(), detail::checkpoint_magic, sizeof detail::checkpoint_magic) != 0) {
@@ -226,13 +224,22 @@ inline std::string read_checkpoint_file(const std::filesystem::path& path) {
                            " is truncated or has trailing bytes: " + std::to_string(file.size()) +
                            " bytes, the header announces " + std::to_string(head + size + 8));
   }
-  std::string payload = file.substr(head, size);
+  std::string payload(file.substr(head, size));
   std::uint64_t checksum;
   std::memcpy(&checksum, file.data() + head + size, 8);
   if (checksum != detail::fnv1a64(payload)) {
     throw checkpoint_error(name + " is corrupted (checksum mismatch)");
   }
   return payload;
+}
+
+/// Reads and verifies a checkpoint file; returns its payload. Throws checkpoint_error naming
+/// the file and the reason (missing, not a checkpoint, other version, truncated, corrupted).
+inline std::string read_checkpoint_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw checkpoint_error("sph: cannot open checkpoint " + path.string());
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return checkpoint_payload(file, path.string());
 }
 
 }  // namespace sph
