@@ -15,6 +15,7 @@ option(SPH_INSTALL "Generate the install rules and the CMake package" ${SPH_TOP_
 option(SPH_NATIVE "Compile tests, examples and benchmarks for this machine's processor (-march=native)" ON)
 option(SPH_WARNINGS_AS_ERRORS "Treat warnings as errors in tests, examples and benchmarks" OFF)
 option(SPH_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SPH_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang++; see scripts/fuzz.sh)" OFF)
 
 if(SPH_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -72,6 +73,13 @@ if(SPH_BUILD_EXAMPLES)
 endif()
 if(SPH_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SPH_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SPH_BUILD_FUZZ needs clang++ (libFuzzer), this is ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++ (scripts/fuzz.sh does)")
+  endif()
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install and package: find_package(sph) gives sph::sph -----------------------------------

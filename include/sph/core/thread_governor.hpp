@@ -108,7 +108,7 @@ class ThreadCountScope {
   ThreadCountScope& operator=(const ThreadCountScope&) = delete;
 
  private:
-  int previous_ = 1;
+  [[maybe_unused]] int previous_ = 1;  // unused without OpenMP
 };
 
 /// The OpenMP team size a parallel region would get now (1 without OpenMP).
