@@ -219,10 +219,11 @@ inline std::string checkpoint_payload(std::string_view file, const std::string& 
   }
   std::uint64_t size;
   std::memcpy(&size, file.data() + 12, 8);
-  if (file.size() != head + size + 8) {
-    throw checkpoint_error(name +
-                           " is truncated or has trailing bytes: " + std::to_string(file.size()) +
-                           " bytes, the header announces " + std::to_string(head + size + 8));
+  // (compared without adding to size, which could wrap around)
+  if (file.size() < head + 8 || size != file.size() - head - 8) {
+    throw checkpoint_error(
+        name + " is truncated or has trailing bytes: " + std::to_string(file.size()) +
+        " bytes, the header announces a payload of " + std::to_string(size) + " bytes");
   }
   std::string payload(file.substr(head, size));
   std::uint64_t checksum;

@@ -5,6 +5,7 @@
 /// lists are recomputed from these.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -51,9 +52,12 @@ struct ParticlesRead {
 
 /// Reads what write_particles wrote, for a store s with the same boundary particles and at
 /// least as many fluid particles as the checkpoint (fewer are left when particles were
-/// removed); throws checkpoint_error naming what differs. s is not changed.
-template <class Store>
-ParticlesRead<Store> read_particles(StateReader& r, const Store& s) {
+/// removed); throws checkpoint_error naming what differs, or the first particle whose
+/// position is not finite or outside dom (along a periodic axis: more than a period outside),
+/// whose velocity is not finite or whose density is not finite and positive: no state a
+/// stable run saves. s is not changed.
+template <class Store, class Domain>
+ParticlesRead<Store> read_particles(StateReader& r, const Store& s, const Domain& dom) {
   const auto nb = r.value<std::uint64_t>("boundary count");
   const auto nf = r.value<std::uint64_t>("fluid count");
   if (nb != s.nb || nf > s.nf) {
@@ -70,6 +74,26 @@ ParticlesRead<Store> read_particles(StateReader& r, const Store& s) {
   }
   r.values(out.rho, n, "densities");
   r.values(out.id, n, "particle ids");
+  auto refuse = [](std::size_t i, const std::string& what) {
+    throw checkpoint_error("sph: checkpoint particle " + std::to_string(i) + " has " + what +
+                           " (not a state a stable run saves)");
+  };
+  for (std::size_t d = 0; d < out.x.size(); ++d) {
+    const double lo = double(dom.lo[int(d)]), hi = double(dom.hi[int(d)]);
+    const double margin = dom.periodic[d] ? hi - lo : 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = double(out.x[d][i]);
+      if (!(x >= lo - margin && x <= hi + margin)) {
+        refuse(i, "a position outside the domain (or not finite) along axis " + std::to_string(d));
+      }
+      if (!std::isfinite(double(out.v[d][i]))) refuse(i, "a velocity that is not finite");
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(std::isfinite(double(out.rho[i])) && out.rho[i] > 0)) {
+      refuse(i, "a density that is not finite and positive");
+    }
+  }
   return out;
 }
 

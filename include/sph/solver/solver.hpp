@@ -240,7 +240,7 @@ requires(D == 2 || D == 3) class Solver {
     static_assert(CheckpointableIntegrator<IntegratorT>,
                   "the integrator must provide save_state/load_state to be checkpointed");
     r.expect_text(signature(), "composition and parameters");
-    const auto particles = detail::read_particles(r, s_);
+    const auto particles = detail::read_particles(r, s_, p_.domain);
     // one record per fluid particle the checkpointed run removed
     std::vector<Exclusion> exclusions;
     r.values(exclusions, s_.nf - particles.nf, "exclusions");
