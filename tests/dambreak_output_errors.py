@@ -84,12 +84,12 @@ assert res.returncode == 0, (res.stdout, res.stderr)
 first_checkpoint = os.path.getsize(os.path.join(first, "checkpoint.sphc"))
 print(f"file sizes: {size}; the checkpoint after one step {first_checkpoint} bytes")
 
-# 1. The sampled series cannot be written: pressure.csv outgrows a limit of half its final
-# size.
+# 1. The sampled series cannot be written: gauges.csv and pressure.csv outgrow a limit of half
+# pressure.csv's final size.
 limit = size["pressure.csv"] // 2
 d = folder("csv_full")
 res = run(common + ["--out", d], limit)
-expect_error(res, ["pressure.csv"], f"pressure.csv beyond {limit} bytes")
+expect_error(res, [".csv", "disk full"], f"the series beyond {limit} bytes")
 no_success_claimed(d, "csv_full")
 
 # 2. A snapshot cannot be written.

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sph/sph.hpp>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,10 +46,12 @@ class Recorder {
     }
   }
 
-  /// New gauges.csv and pressure.csv with their header rows.
+  /// New gauges.csv and pressure.csv with their header rows; throws std::runtime_error
+  /// naming the file that cannot be created.
   void start() {
     gauges_file_.open(gauges_path_);
     pressure_file_.open(pressure_path_);
+    check_open();
     gauges_file_ << 't';
     for (const auto& gg : scene_.gauges) gauges_file_ << ',' << gg.name;
     gauges_file_ << '\n';
@@ -92,6 +95,7 @@ class Recorder {
     }
     gauges_file_.open(gauges_path_, std::ios::app);
     pressure_file_.open(pressure_path_, std::ios::app);
+    check_open();
   }
 
   /// Writes what read() reads back: the snapshot list, the sizes of the CSV files and the
@@ -165,9 +169,19 @@ class Recorder {
     pvd_.add(s.time(), name);
   }
 
+  /// Writes the buffered rows to gauges.csv and pressure.csv; throws std::runtime_error
+  /// naming the file when a write failed (disk full): a run never goes on, or reports
+  /// success, with rows missing. (The file may then end inside a row; --resume from the last
+  /// checkpoint cuts it back to the checkpoint's length.)
   void flush() {
-    gauges_file_.flush();
-    pressure_file_.flush();
+    for (auto [file, path] :
+         {std::pair{&gauges_file_, &gauges_path_}, std::pair{&pressure_file_, &pressure_path_}}) {
+      file->flush();
+      if (!*file) {
+        throw std::runtime_error("sph-dambreak: writing " + path->string() +
+                                 " failed (disk full?)");
+      }
+    }
   }
 
   /// Whether the last sample (snapshot) was taken before time t, or none was.
@@ -180,6 +194,16 @@ class Recorder {
   const Series& pressures() const { return pressures_; }
 
  private:
+  /// Throws std::runtime_error naming gauges.csv or pressure.csv if it could not be opened.
+  void check_open() const {
+    for (auto [file, path] :
+         {std::pair{&gauges_file_, &gauges_path_}, std::pair{&pressure_file_, &pressure_path_}}) {
+      if (!file->is_open() || !*file) {
+        throw std::runtime_error("sph-dambreak: cannot write " + path->string());
+      }
+    }
+  }
+
   const Scene& scene_;
   std::filesystem::path gauges_path_, pressure_path_, out_;
   std::vector<Gauge> gauges_;    // the probes as sampled (mirrored in the half model)

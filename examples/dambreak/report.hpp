@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sph/sph.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -64,7 +65,8 @@ inline nlohmann::ordered_json json_text_or_null(const std::string& s) {
 }
 
 /// run.json: the composition, the resolution, the particle counts, the run's progress and
-/// speed, the removed particles, its status and the metrics, keys in this order.
+/// speed, the removed particles, its status and the metrics, keys in this order; throws
+/// std::runtime_error naming the file if it cannot be written.
 inline void write_run_json(const std::filesystem::path& path, const Options& o,
                            const RunResult& r) {
   using Json = nlohmann::ordered_json;
@@ -119,7 +121,10 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
       {"measured_p1_peak", json_number(m.measured_p1_peak)},
       {"measured_p1_peak_time", json_number(m.measured_p1_peak_time)},
       {"measured_p1_first_above_1kPa", json_number(m.measured_p1_arrival)}};
-  std::ofstream(path) << run.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+  std::ofstream out(path);
+  out << run.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+  out.close();
+  if (!out) throw std::runtime_error("sph-dambreak: writing " + path.string() + " failed");
 }
 
 /// The summary of a run on standard output.

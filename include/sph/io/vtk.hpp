@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sph/core/error.hpp>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -19,11 +21,39 @@ struct VtkField {
   std::vector<float> values;  ///< components x particle count values, particle by particle
 };
 
-/// Writes particles (positions as 3 components per particle) and fields to path.
+namespace detail {
+
+/// Makes the file written to tmp (an ofstream, all its output done) the file at path: closes
+/// it and renames it over path, so that path is never a torn file; if any write failed
+/// (disk full), removes tmp and throws std::runtime_error naming path.
+inline void commit_file(std::ofstream& out, const std::filesystem::path& tmp,
+                        const std::filesystem::path& path, const std::string& what) {
+  out.close();
+  if (!out) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("sph: error writing " + what + " " + path.string() + " (disk full?)");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+/// path with ".tmp" appended: where a file is written before it replaces path.
+inline std::filesystem::path temporary_for(const std::filesystem::path& path) {
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  return tmp;
+}
+
+}  // namespace detail
+
+/// Writes particles (positions as 3 components per particle) and fields to path (through
+/// path.tmp, renamed when complete: a failed or interrupted write leaves no torn file); throws
+/// std::runtime_error naming path if it cannot be written.
 inline void write_vtu(const std::filesystem::path& path, const std::vector<float>& positions,
                       const std::vector<VtkField>& fields) {
   const std::size_t n = positions.size() / 3;
-  std::ofstream out(path, std::ios::binary);
+  const std::filesystem::path tmp = detail::temporary_for(path);
+  std::ofstream out(tmp, std::ios::binary);
   if (!out) throw std::runtime_error("sph: cannot write VTK file " + path.string());
   std::vector<std::pair<const void*, std::uint64_t>> blocks;
   std::vector<std::int32_t> connectivity(n), offsets(n);
@@ -63,7 +93,7 @@ inline void write_vtu(const std::filesystem::path& path, const std::vector<float
     out.write(static_cast<const char*>(data), std::streamsize(bytes));
   }
   out << "\n  </AppendedData>\n</VTKFile>\n";
-  if (!out) throw std::runtime_error("sph: error writing VTK file " + path.string());
+  detail::commit_file(out, tmp, path, "VTK file");
 }
 
 /// Keeps a .pvd collection up to date: every add() rewrites the index, so a run stopped at any
@@ -81,16 +111,20 @@ class PvdWriter {
   const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
 
   /// Adds the snapshot file at time and rewrites the collection (ParaView resolves a relative
-  /// file name from the folder of the .pvd).
+  /// file name from the folder of the .pvd), replacing it whole as write_vtu does; throws
+  /// std::runtime_error naming it if it cannot be written.
   void add(double time, const std::string& file) {
     entries_.emplace_back(time, file);
-    std::ofstream out(path_);
+    const std::filesystem::path tmp = detail::temporary_for(path_);
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error("sph: cannot write VTK collection " + path_.string());
     out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
            "  <Collection>\n";
     for (const auto& [t, f] : entries_) {
       out << "    <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << f << "\"/>\n";
     }
     out << "  </Collection>\n</VTKFile>\n";
+    detail::commit_file(out, tmp, path_, "VTK collection");
   }
 
  private:
