@@ -64,10 +64,12 @@ summary=()
 for t in "${TARGETS[@]}"; do
   corpus="${BUILD}/corpus/${t}"
   mkdir -p "${corpus}"
-  dict=()
+  extra=()
   case "${t}" in
-    fuzz_scene) dict=(-dict="${ROOT}/fuzz/scene.dict") ;;
-    fuzz_command_line) dict=(-dict="${ROOT}/fuzz/command_line.dict") ;;
+    fuzz_scene) extra=(-dict="${ROOT}/fuzz/scene.dict") ;;
+    fuzz_command_line) extra=(-dict="${ROOT}/fuzz/command_line.dict") ;;
+    # (the measured series are up to 350 kB: inputs are cut to 8 kB, many lines still)
+    fuzz_csv) extra=(-max_len=8192) ;;
   esac
   log="${BUILD}/logs/${t}.log"
   echo "---- ${t}: ${SECS} s (log ${log})"
@@ -76,7 +78,7 @@ for t in "${TARGETS[@]}"; do
   ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}" \
     UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}" \
     "${BUILD}/fuzz/${t}" -max_total_time="${SECS}" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix="${BUILD}/artifacts/${t}-" "${dict[@]}" \
+    -print_final_stats=1 -artifact_prefix="${BUILD}/artifacts/${t}-" "${extra[@]}" \
     "${corpus}" "${SEEDS}/${t}" >"${log}" 2>&1 || rc=$?
   took=$(($(date +%s) - start))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "${log}" | tail -1)

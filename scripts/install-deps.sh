@@ -21,6 +21,9 @@ PACKAGES=(
   xvfb xauth        # rendering snapshots headlessly (examples/dambreak/render_snapshots.py)
   gnuplot-nox       # validation plots
   doxygen           # optional API reference (target sph_doc)
+  clang             # fuzz targets (fuzz/, scripts/fuzz.sh): clang++ 14
+  libclang-rt-14-dev  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14
+  libfuzzer-14-dev  # libFuzzer's headers and library (as the issue names it)
 )
 
 SUDO=()
