@@ -178,8 +178,7 @@ class Recorder {
          {std::pair{&gauges_file_, &gauges_path_}, std::pair{&pressure_file_, &pressure_path_}}) {
       file->flush();
       if (!*file) {
-        throw std::runtime_error("sph-dambreak: writing " + path->string() +
-                                 " failed (disk full?)");
+        throw std::runtime_error("writing " + path->string() + " failed (disk full?)");
       }
     }
   }
@@ -199,7 +198,7 @@ class Recorder {
     for (auto [file, path] :
          {std::pair{&gauges_file_, &gauges_path_}, std::pair{&pressure_file_, &pressure_path_}}) {
       if (!file->is_open() || !*file) {
-        throw std::runtime_error("sph-dambreak: cannot write " + path->string());
+        throw std::runtime_error("cannot write " + path->string());
       }
     }
   }

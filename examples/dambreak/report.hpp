@@ -124,7 +124,7 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   std::ofstream out(path);
   out << run.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
   out.close();
-  if (!out) throw std::runtime_error("sph-dambreak: writing " + path.string() + " failed");
+  if (!out) throw std::runtime_error("writing " + path.string() + " failed");
 }
 
 /// The summary of a run on standard output.
