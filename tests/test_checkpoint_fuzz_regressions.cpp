@@ -118,3 +118,26 @@ TEST_CASE("checkpoint regression: a size field that wraps around is truncation")
                          sph::checkpoint_error);
   }
 }
+
+TEST_CASE("checkpoint fuzz regression: a flag byte other than 0 or 1") {
+  // fuzz_checkpoint_state: Verlet's history flag was read by copying the byte into a bool;
+  // the value 251 is no bool (undefined behaviour).
+  sph::StateWriter w;
+  w.value(std::uint8_t(251));
+  w.value(std::uint8_t(1));
+  sph::StateReader r(w.bytes());
+  CHECK_THROWS_WITH_AS((void)r.value<bool>("the flag"), doctest::Contains("the flag"),
+                       sph::checkpoint_error);
+
+  // The same byte in the small solver's state: the flag follows the integrator's counters, and
+  // is followed by D + 1 arrays (a length and a float per particle each).
+  auto s = small_solver();
+  REQUIRE(!s.step());
+  sph::StateWriter ws;
+  s.save_state(ws);
+  std::string payload = ws.bytes();
+  const std::size_t flag = payload.size() - (D + 1) * (8 + sizeof(S) * s.size()) - 1;
+  REQUIRE(payload[flag] == 1);  // a history after one step
+  payload[flag] = char(251);
+  CHECK(refusal(payload).find("verlet history flag") != std::string::npos);
+}
