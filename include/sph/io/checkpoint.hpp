@@ -101,10 +101,17 @@ class StateReader {
   explicit StateReader(std::string_view payload) : bytes_(payload) {}
 
   /// A single value written by StateWriter::value; what names it in the error if the payload
-  /// ends first.
+  /// ends first, or if a bool's byte is neither 0 nor 1 (no bool holds another).
   template <class T>
   requires std::is_trivially_copyable_v<T> T value(std::string_view what) {
     need(sizeof(T), what);
+    if constexpr (std::is_same_v<T, bool>) {
+      const auto byte = static_cast<unsigned char>(bytes_[pos_]);
+      if (byte > 1) {
+        throw checkpoint_error("sph: checkpoint " + std::string(what) + " is the byte " +
+                               std::to_string(byte) + ", not a flag (0 or 1)");
+      }
+    }
     T v;
     std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
     pos_ += sizeof(T);
