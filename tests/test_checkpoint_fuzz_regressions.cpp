@@ -141,3 +141,19 @@ TEST_CASE("checkpoint fuzz regression: a flag byte other than 0 or 1") {
   payload[flag] = char(251);
   CHECK(refusal(payload).find("verlet history flag") != std::string::npos);
 }
+
+TEST_CASE("checkpoint fuzz regression: an array length whose byte count wraps around") {
+  // fuzz_checkpoint_state: Verlet's v^{n-1} announced 2^62 + 1 floats; 4 (2^62 + 1) bytes
+  // wrapped around to 4, passed the bounds check, and the allocation threw std::length_error
+  // past load_state (a crash of the fuzz target, an unexplained error in sph-dambreak).
+  for (const std::uint64_t n :
+       {(std::uint64_t(1) << 62) + 1, std::uint64_t(0) - 1, (std::uint64_t(1) << 61) + 3}) {
+    sph::StateWriter w;
+    w.value(n);
+    w.value(1.0f);
+    sph::StateReader r(w.bytes());
+    INFO("length " << n);
+    CHECK_THROWS_WITH_AS((void)r.values_up_to<float>(std::size_t(-1), "the array"),
+                         doctest::Contains("payload ends inside the array"), sph::checkpoint_error);
+  }
+}
