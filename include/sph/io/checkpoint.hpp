@@ -127,7 +127,7 @@ class StateReader {
       throw checkpoint_error("sph: checkpoint " + std::string(what) + " has " + std::to_string(n) +
                              " entries, expected " + std::to_string(expected_size));
     }
-    need(n * sizeof(T), what);
+    need_elements(n, sizeof(T), what);
     out.resize(n);
     if (n > 0) std::memcpy(out.data(), bytes_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
@@ -142,7 +142,7 @@ class StateReader {
       throw checkpoint_error("sph: checkpoint " + std::string(what) + " has " + std::to_string(n) +
                              " entries, more than " + std::to_string(max_size));
     }
-    need(n * sizeof(T), what);
+    need_elements(n, sizeof(T), what);
     std::vector<T> out(n);
     if (n > 0) std::memcpy(out.data(), bytes_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
@@ -173,6 +173,13 @@ class StateReader {
  private:
   void need(std::uint64_t n, std::string_view what) const {
     if (n > bytes_.size() - pos_) {
+      throw checkpoint_error("sph: checkpoint payload ends inside " + std::string(what));
+    }
+  }
+
+  /// As need(n * size), without the product wrapping around.
+  void need_elements(std::uint64_t n, std::size_t size, std::string_view what) const {
+    if (n > (bytes_.size() - pos_) / size) {
       throw checkpoint_error("sph: checkpoint payload ends inside " + std::string(what));
     }
   }
