@@ -30,14 +30,26 @@ cmake -S . -B "${BUILD}" -DCMAKE_CXX_COMPILER="${CXX:-clang++}" -DSPH_BUILD_FUZZ
 cmake --build "${BUILD}" -j "${JOBS}" --target "${TARGETS[@]}" sph_fuzz_make_seeds
 
 # ---- seed corpora: the real inputs in the repository -----------------------------------------
+# (only those of the targets run, so that runs of different targets may share build-fuzz/)
 SEEDS="${BUILD}/seeds"
-rm -rf "${SEEDS}"
-mkdir -p "${SEEDS}"/{fuzz_scene,fuzz_command_line,fuzz_csv}
-git ls-files -z '*.toml' | xargs -0 -I{} cp {} "${SEEDS}/fuzz_scene/"
-for f in $(git ls-files '*.csv') ../shared/data/*/*.csv ../shared/data/*/*.dat; do
-  [[ -f "${f}" ]] && cp "${f}" "${SEEDS}/fuzz_csv/$(echo "${f#../}" | tr '/' '_')"
+wanted() { [[ " ${TARGETS[*]} " == *" $1 "* ]]; }
+for t in "${TARGETS[@]}"; do
+  rm -rf "${SEEDS:?}/${t}"
+  mkdir -p "${SEEDS}/${t}"
 done
-"${BUILD}/fuzz/sph_fuzz_make_seeds" "${SEEDS}/fuzz_checkpoint_state" "${SEEDS}/fuzz_checkpoint_file"
+if wanted fuzz_scene; then
+  git ls-files -z '*.toml' | xargs -0 -I{} cp {} "${SEEDS}/fuzz_scene/"
+fi
+if wanted fuzz_csv; then
+  for f in $(git ls-files '*.csv') ../shared/data/*/*.csv ../shared/data/*/*.dat; do
+    [[ -f "${f}" ]] && cp "${f}" "${SEEDS}/fuzz_csv/$(echo "${f#../}" | tr '/' '_')"
+  done
+fi
+if wanted fuzz_checkpoint_state || wanted fuzz_checkpoint_file; then
+  mkdir -p "${SEEDS}/fuzz_checkpoint_state" "${SEEDS}/fuzz_checkpoint_file"
+  "${BUILD}/fuzz/sph_fuzz_make_seeds" "${SEEDS}/fuzz_checkpoint_state" \
+    "${SEEDS}/fuzz_checkpoint_file"
+fi
 # Command lines: a first byte (odd: `study`), then the arguments separated by NUL bytes.
 n=0
 args_seed() {
@@ -46,16 +58,18 @@ args_seed() {
   n=$((n + 1))
   { printf '%s' "${first}"; printf '%s\0' "$@"; } | head -c -1 >"${SEEDS}/fuzz_command_line/args${n}"
 }
-args_seed 0 --dx 0.05 --t-end 0.1 --out out/x --no-progress
-args_seed 0 --case 9 --half --checkpoint-every 0.5 --vtk-every 0.05 --threads 2
-args_seed 0 --resume out/dambreak/checkpoint.sphc --t-end 3 --max-steps 100
-args_seed 0 --scene examples/dambreak/box_tank.toml --measured m.csv --sample-every 0.005
-args_seed 0 --integrator verlet --filter mls --viscosity laminar+sps --kernel cubic
-args_seed 0 --courant 0.3 --alpha 0.05 --density-band 0.6 --min-distance 0.1 --exclude-max 5
-args_seed 0 --particles 1e5 --h-over-dx 1.5 --help --version
-args_seed 0 --dx=0.04 --t-end
-args_seed 1 --dx-list 0.04,0.03 --cases 1,5,9 --with-delta --out out/study
-args_seed 1 --half --t-end 6 --no-progress
+if wanted fuzz_command_line; then
+  args_seed 0 --dx 0.05 --t-end 0.1 --out out/x --no-progress
+  args_seed 0 --case 9 --half --checkpoint-every 0.5 --vtk-every 0.05 --threads 2
+  args_seed 0 --resume out/dambreak/checkpoint.sphc --t-end 3 --max-steps 100
+  args_seed 0 --scene examples/dambreak/box_tank.toml --measured m.csv --sample-every 0.005
+  args_seed 0 --integrator verlet --filter mls --viscosity laminar+sps --kernel cubic
+  args_seed 0 --courant 0.3 --alpha 0.05 --density-band 0.6 --min-distance 0.1 --exclude-max 5
+  args_seed 0 --particles 1e5 --h-over-dx 1.5 --help --version
+  args_seed 0 --dx=0.04 --t-end
+  args_seed 1 --dx-list 0.04,0.03 --cases 1,5,9 --with-delta --out out/study
+  args_seed 1 --half --t-end 6 --no-progress
+fi
 
 # ---- run ----------------------------------------------------------------------------------
 mkdir -p "${BUILD}/corpus" "${BUILD}/artifacts" "${BUILD}/logs"
