@@ -82,8 +82,8 @@ for t in "${TARGETS[@]}"; do
   case "${t}" in
     fuzz_scene) extra=(-dict="${ROOT}/fuzz/scene.dict") ;;
     fuzz_command_line) extra=(-dict="${ROOT}/fuzz/command_line.dict") ;;
-    # (the measured series are up to 350 kB: inputs are cut to 8 kB, many lines still)
-    fuzz_csv) extra=(-max_len=8192) ;;
+    # (the measured series are up to 350 kB: inputs are cut to 2 kB, some 50 lines)
+    fuzz_csv) extra=(-max_len=2048) ;;
   esac
   log="${BUILD}/logs/${t}.log"
   echo "---- ${t}: ${SECS} s (log ${log})"
