@@ -42,7 +42,7 @@ if wanted fuzz_scene; then
 fi
 if wanted fuzz_csv; then
   for f in $(git ls-files '*.csv') ../shared/data/*/*.csv ../shared/data/*/*.dat; do
-    [[ -f "${f}" ]] && cp "${f}" "${SEEDS}/fuzz_csv/$(echo "${f#../}" | tr '/' '_')"
+    if [[ -f "${f}" ]]; then cp "${f}" "${SEEDS}/fuzz_csv/$(echo "${f#../}" | tr '/' '_')"; fi
   done
 fi
 if wanted fuzz_checkpoint_state || wanted fuzz_checkpoint_file; then
