@@ -143,7 +143,6 @@ for k, (how, delay) in enumerate(plan):
         continue
     assert proc.returncode == -signal.SIGKILL, proc.returncode
     in_write = os.path.exists(tmp)
-    previous_ok = None
     if in_write:
         tally["in the write"] += 1
         complete = announced_complete(tmp)
