@@ -108,9 +108,10 @@ full_size = os.path.getsize(os.path.join(reference, "checkpoint.sphc"))
 print(f"straight run: {steps} steps; with a checkpoint after every step {wall:.2f} s, "
       f"{full_size} bytes each")
 
-plan = [("spread", 0.02 * wall + 0.96 * wall * (k + rng.random()) / KILLS_SPREAD)
+# (spread over 85 % of the measured time: a run that happens to go faster must not end first)
+plan = [("spread", 0.02 * wall + 0.83 * wall * (k + rng.random()) / KILLS_SPREAD)
         for k in range(KILLS_SPREAD)]
-plan += [("in write", 0.9 * wall * (k + rng.random()) / KILLS_IN_WRITE)
+plan += [("in write", 0.8 * wall * (k + rng.random()) / KILLS_IN_WRITE)
          for k in range(KILLS_IN_WRITE)]
 tally = {"kills": 0, "before the first checkpoint": 0, "in the write": 0,
          "tmp empty": 0, "tmp partial": 0, "tmp complete": 0, "tmp accepted": 0,
