@@ -101,10 +101,17 @@ class StateReader {
   explicit StateReader(std::string_view payload) : bytes_(payload) {}
 
   /// A single value written by StateWriter::value; what names it in the error if the payload
-  /// ends first.
+  /// ends first, or if a bool's byte is neither 0 nor 1 (no bool holds another).
   template <class T>
   requires std::is_trivially_copyable_v<T> T value(std::string_view what) {
     need(sizeof(T), what);
+    if constexpr (std::is_same_v<T, bool>) {
+      const auto byte = static_cast<unsigned char>(bytes_[pos_]);
+      if (byte > 1) {
+        throw checkpoint_error("sph: checkpoint " + std::string(what) + " is the byte " +
+                               std::to_string(byte) + ", not a flag (0 or 1)");
+      }
+    }
     T v;
     std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
     pos_ += sizeof(T);
@@ -120,7 +127,7 @@ class StateReader {
       throw checkpoint_error("sph: checkpoint " + std::string(what) + " has " + std::to_string(n) +
                              " entries, expected " + std::to_string(expected_size));
     }
-    need(n * sizeof(T), what);
+    need_elements(n, sizeof(T), what);
     out.resize(n);
     if (n > 0) std::memcpy(out.data(), bytes_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
@@ -135,7 +142,7 @@ class StateReader {
       throw checkpoint_error("sph: checkpoint " + std::string(what) + " has " + std::to_string(n) +
                              " entries, more than " + std::to_string(max_size));
     }
-    need(n * sizeof(T), what);
+    need_elements(n, sizeof(T), what);
     std::vector<T> out(n);
     if (n > 0) std::memcpy(out.data(), bytes_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
@@ -170,6 +177,13 @@ class StateReader {
     }
   }
 
+  /// As need(n * size), without the product wrapping around.
+  void need_elements(std::uint64_t n, std::size_t size, std::string_view what) const {
+    if (n > (bytes_.size() - pos_) / size) {
+      throw checkpoint_error("sph: checkpoint payload ends inside " + std::string(what));
+    }
+  }
+
   std::string_view bytes_;
   std::size_t pos_ = 0;
 };
@@ -200,13 +214,11 @@ inline void write_checkpoint_file(const std::filesystem::path& path, std::string
   std::filesystem::rename(tmp, path);
 }
 
-/// Reads and verifies a checkpoint file; returns its payload. Throws checkpoint_error naming
-/// the file and the reason (missing, not a checkpoint, other version, truncated, corrupted).
-inline std::string read_checkpoint_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw checkpoint_error("sph: cannot open checkpoint " + path.string());
-  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string name = "sph: checkpoint " + path.string();
+/// Verifies the bytes of a checkpoint file (magic, version, size, checksum) and returns its
+/// payload. Throws checkpoint_error naming the file by `path` and the reason (not a
+/// checkpoint, other version, truncated, corrupted).
+inline std::string checkpoint_payload(std::string_view file, const std::string& path) {
+  const std::string name = "sph: checkpoint " + path;
   constexpr std::size_t head = sizeof detail::checkpoint_magic + 4 + 8;
   if (file.size() < head ||
       std::memcmp(file.data(), detail::checkpoint_magic, sizeof detail::checkpoint_magic) != 0) {
@@ -221,18 +233,28 @@ inline std::string read_checkpoint_file(const std::filesystem::path& path) {
   }
   std::uint64_t size;
   std::memcpy(&size, file.data() + 12, 8);
-  if (file.size() != head + size + 8) {
-    throw checkpoint_error(name +
-                           " is truncated or has trailing bytes: " + std::to_string(file.size()) +
-                           " bytes, the header announces " + std::to_string(head + size + 8));
+  // (compared without adding to size, which could wrap around)
+  if (file.size() < head + 8 || size != file.size() - head - 8) {
+    throw checkpoint_error(
+        name + " is truncated or has trailing bytes: " + std::to_string(file.size()) +
+        " bytes, the header announces a payload of " + std::to_string(size) + " bytes");
   }
-  std::string payload = file.substr(head, size);
+  std::string payload(file.substr(head, size));
   std::uint64_t checksum;
   std::memcpy(&checksum, file.data() + head + size, 8);
   if (checksum != detail::fnv1a64(payload)) {
     throw checkpoint_error(name + " is corrupted (checksum mismatch)");
   }
   return payload;
+}
+
+/// Reads and verifies a checkpoint file; returns its payload. Throws checkpoint_error naming
+/// the file and the reason (missing, not a checkpoint, other version, truncated, corrupted).
+inline std::string read_checkpoint_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw checkpoint_error("sph: cannot open checkpoint " + path.string());
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return checkpoint_payload(file, path.string());
 }
 
 }  // namespace sph
