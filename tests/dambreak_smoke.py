@@ -71,7 +71,7 @@ fluid = sum(1 for i in range(n) if kind.GetValue(i) == 0)
 assert fluid == run["particles"]["fluid"], "kind marks the fluid particles"
 # Bad options: exit status 2 and a message naming the option and the allowed range.
 bad = [(["--dx", "0"], "--dx", "[0.005, 0.2]"), (["--dx", "abc"], "--dx", "metres"),
-       (["--case", "13"], "--case", "1..12"), (["--case", "2.5"], "--case", "1..12"),
+       (["--case", "14"], "--case", "1..13"), (["--case", "2.5"], "--case", "1..13"),
        (["--t-end", "-1"], "--t-end", "(0, 20]"), (["--courant", "1.5"], "--courant", "(0, 1]"),
        (["--threads", "0"], "--threads", "[1, 1024]"), (["--integrator", "euler"], "--integrator", "symplectic"),
        (["--filter", "x"], "--filter", "mls"), (["--viscosity", "x"], "--viscosity", "artificial"),
