@@ -104,9 +104,10 @@ sph::InitialParticles<S, D> marin(double dx) {
   }
 }
 
-template <class S, class Visc, class Integ, class Transport>
-using SolverT = sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, Visc,
-                            sph::NoDensityTreatment, Integ, sph::DynamicBoundary<S>, Transport>;
+template <class S, class Visc, class Integ, class Transport, class Shifting = sph::NoShifting>
+using SolverT =
+    sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, Visc, sph::NoDensityTreatment, Integ,
+                sph::DynamicBoundary<S>, Transport, Shifting>;
 
 /// The solver as run_scene / run_with_integrator compose it (alpha = 0.1, nu = 1e-6 m^2/s,
 /// XSPH eps = 0.5, courant 0.2, the example's domain).
@@ -116,6 +117,7 @@ Solver* make_solver(double dx_d) {
   using Visc = std::remove_cvref_t<decltype(std::declval<Solver>().components().viscosity)>;
   using Integ = std::remove_cvref_t<decltype(std::declval<Solver>().components().integrator)>;
   using Transport = std::remove_cvref_t<decltype(std::declval<Solver>().components().transport)>;
+  using Shifting = std::remove_cvref_t<decltype(std::declval<Solver>().components().shifting)>;
   using Vector = sph::Vec<S, D>;
   const S dx = S(dx_d), h = S(1.3) * dx;
   const auto& sc = marin_scene();
@@ -146,9 +148,16 @@ Solver* make_solver(double dx_d) {
       return Transport{};
     }
   }();
+  Shifting shifting = [&] {
+    if constexpr (Shifting::enabled) {
+      return Shifting({.h = h});
+    } else {
+      return Shifting{};
+    }
+  }();
   typename Solver::ComponentsType comp{
-      sph::WendlandC2<S, D>(h),      eos,      visc, sph::NoDensityTreatment{}, Integ{},
-      sph::DynamicBoundary<S>(rho0), transport};
+      sph::WendlandC2<S, D>(h),      eos,       visc,    sph::NoDensityTreatment{}, Integ{},
+      sph::DynamicBoundary<S>(rho0), transport, shifting};
   return new Solver(std::move(comp), par, marin<S>(dx_d));
 }
 
@@ -220,10 +229,10 @@ void BM_Rates(benchmark::State& state, std::string family) {
   report(state, *s, before, threads, false);
 }
 
-/// (b) One whole time step per iteration.
-template <class S, class Visc, class Integ, class Transport>
+/// (b) One whole time step per iteration (with Shifting: the shifting pass's price).
+template <class S, class Visc, class Integ, class Transport, class Shifting = sph::NoShifting>
 void BM_Step(benchmark::State& state, std::string family) {
-  using Solver = SolverT<S, Visc, Integ, Transport>;
+  using Solver = SolverT<S, Visc, Integ, Transport, Shifting>;
   const long n = long(state.range(0));
   const int threads = int(state.range(1));
   std::string error;
@@ -281,6 +290,10 @@ void register_all(bool large) {
       BM_Step<float, ArtificialViscosity<float>, sph::Verlet<float, D>, Xsph<float>>, sweep);
   add("step/float/symplectic/artificial/xsph",
       BM_Step<float, ArtificialViscosity<float>, sph::Symplectic<float, D>, Xsph<float>>, sweep);
+  add("step/float/symplectic/artificial/xsph/fickian-shifting",
+      BM_Step<float, ArtificialViscosity<float>, sph::Symplectic<float, D>, Xsph<float>,
+              sph::FickianShifting<float, D>>,
+      headline);
   add("step/float/symplectic/artificial/none",
       BM_Step<float, ArtificialViscosity<float>, sph::Symplectic<float, D>, NoXsph>, headline);
   add("step/float/symplectic/laminar+sps/xsph",

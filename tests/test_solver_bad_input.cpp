@@ -69,5 +69,19 @@ TEST_CASE("solver: the constructor rejects bad input and names the parameter") {
     bad_init.fluid[3] = {0.5, -0.001};
     check_rejected(good, bad_init, "fluid particle 3");
   }
+  {
+    // Values a user hands in that are not numbers: each is named, none reaches the loops.
+    auto bad_init = init;
+    bad_init.fluid[2] = {NAN, 0.15};
+    check_rejected(good, bad_init, "fluid particle 2");
+    bad_init = init;
+    bad_init.fluid_velocity.assign(init.fluid.size(), {0, 0});
+    bad_init.fluid_velocity[4] = {0, INFINITY};
+    check_rejected(good, bad_init, "fluid_velocity[4]");
+    bad_init = init;
+    bad_init.fluid_density.assign(init.fluid.size(), 1000);
+    bad_init.fluid_density[1] = NAN;
+    check_rejected(good, bad_init, "fluid_density[1]");
+  }
   check_rejected(good, init, "kernel h", 1.5 * n.h);
 }

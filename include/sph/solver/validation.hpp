@@ -76,6 +76,11 @@ void validate(const SolverParameters<S, D>& p, S kernel_h, const InitialParticle
     if (!init.fluid_density.empty()) {
       detail::require_positive("fluid_density[" + std::to_string(k) + "]", init.fluid_density[k]);
     }
+    if (!init.fluid_velocity.empty()) {
+      const auto& v = init.fluid_velocity[k];
+      detail::require(v.allFinite(), "fluid_velocity[" + std::to_string(k) + "]", v.norm(),
+                      "must be finite (every component)");
+    }
   }
   for (std::size_t k = 0; k < init.boundary.size(); ++k) {
     if (!inside(init.boundary[k])) {
