@@ -17,6 +17,7 @@ option(SPH_WARNINGS_AS_ERRORS "Treat warnings as errors in tests, examples and b
 option(SPH_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SPH_SANITIZE_THREAD "Build tests and examples with ThreadSanitizer (needs clang++ and LLVM's libomp; see scripts/tsan.sh)" OFF)
 option(SPH_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang++; see scripts/fuzz.sh)" OFF)
+option(SPH_WITH_MPI "Add the distributed layer's target sph::mpi (needs MPI) and its multi-rank tests" OFF)
 
 if(SPH_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -50,6 +51,16 @@ if(OpenMP_CXX_FOUND)
   set(SPH_WITH_OPENMP ON)
 else()
   set(SPH_WITH_OPENMP OFF)
+endif()
+
+# The distributed layer (include/sph/distributed/mpi.hpp, exchange.hpp): sph::sph plus MPI. The
+# default build has no MPI anywhere; <sph/sph.hpp> never includes those headers.
+if(SPH_WITH_MPI)
+  find_package(MPI 3.1 REQUIRED COMPONENTS CXX)
+  add_library(sph_mpi INTERFACE)
+  add_library(sph::mpi ALIAS sph_mpi)
+  set_target_properties(sph_mpi PROPERTIES EXPORT_NAME mpi)
+  target_link_libraries(sph_mpi INTERFACE sph MPI::MPI_CXX)
 endif()
 
 # Flags for the project's own executables only; the interface target stays flag-free.
@@ -115,6 +126,9 @@ if(SPH_INSTALL)
   install(DIRECTORY include/sph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
     FILES_MATCHING PATTERN "*.hpp")
   install(TARGETS sph EXPORT sphTargets)
+  if(SPH_WITH_MPI)
+    install(TARGETS sph_mpi EXPORT sphTargets)
+  endif()
   install(EXPORT sphTargets NAMESPACE sph:: DESTINATION ${SPH_INSTALL_CMAKEDIR})
 
   configure_package_config_file(cmake/sphConfig.cmake.in

@@ -1,0 +1,215 @@
+#pragma once
+/// \file
+/// What the distributed layer asks of MPI (the MPI 3.1 standard; any implementation, tested
+/// with Open MPI): reductions of one value, the exchange of particle records between all pairs
+/// of ranks, and failure handling that brings the whole job down instead of leaving ranks
+/// waiting in a collective for one that has gone. Only for targets that link sph::mpi (CMake
+/// option SPH_WITH_MPI); <sph/sph.hpp> does not include it.
+#include <mpi.h>
+
+#include <climits>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <span>
+#include <sph/core/error.hpp>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace sph::distributed {
+
+/// An MPI call failed; what() names the call and MPI's error string.
+class mpi_error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Thrown identically on every rank (by Communicator::agree): an input error every rank found
+/// or was told of, so that run_guarded reports it once and ends the job without MPI_Abort.
+class collective_error : public sph::invalid_argument {
+ public:
+  using sph::invalid_argument::invalid_argument;
+};
+
+namespace detail {
+inline void check_mpi(int code, const char* call) {
+  if (code == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int length = 0;
+  MPI_Error_string(code, text, &length);
+  throw mpi_error(std::string("sph: ") + call +
+                  " failed: " + std::string(text, std::size_t(length)));
+}
+
+template <class T>
+MPI_Datatype datatype() {
+  if constexpr (std::is_same_v<T, double>)
+    return MPI_DOUBLE;
+  else if constexpr (std::is_same_v<T, float>)
+    return MPI_FLOAT;
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return MPI_INT64_T;
+  else if constexpr (std::is_same_v<T, std::uint64_t>)
+    return MPI_UINT64_T;
+  else if constexpr (std::is_same_v<T, int>)
+    return MPI_INT;
+  else
+    static_assert(sizeof(T) == 0, "reductions are provided for float, double, int, int64, uint64");
+}
+}  // namespace detail
+
+/// A view of an MPI communicator (not owned: the program initialises and finalises MPI). Every
+/// member is collective: all ranks of the communicator call it, in the same order.
+class Communicator {
+ public:
+  /// The view of comm (MPI_COMM_WORLD by default); MPI must be initialised. Errors of MPI calls
+  /// on comm are returned to the caller (MPI_ERRORS_RETURN) and thrown as mpi_error.
+  explicit Communicator(MPI_Comm comm = MPI_COMM_WORLD) : comm_(comm) {
+    int initialised = 0;
+    MPI_Initialized(&initialised);
+    if (!initialised) throw mpi_error("sph: MPI is not initialised: call MPI_Init first");
+    detail::check_mpi(MPI_Comm_set_errhandler(comm_, MPI_ERRORS_RETURN), "MPI_Comm_set_errhandler");
+    detail::check_mpi(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
+    detail::check_mpi(MPI_Comm_size(comm_, &size_), "MPI_Comm_size");
+  }
+
+  int rank() const { return rank_; }      ///< this process's rank
+  int size() const { return size_; }      ///< number of ranks
+  MPI_Comm get() const { return comm_; }  ///< the MPI communicator
+
+  /// The smallest of every rank's value (exact: the same result on every rank).
+  template <class T>
+  T min(T value) const {
+    return reduce(value, MPI_MIN);
+  }
+  /// The largest of every rank's value.
+  template <class T>
+  T max(T value) const {
+    return reduce(value, MPI_MAX);
+  }
+  /// The sum of every rank's value (integers: exact; floating point: in MPI's order, use it only
+  /// where the order cannot matter).
+  template <class T>
+  T sum(T value) const {
+    return reduce(value, MPI_SUM);
+  }
+
+  /// Elementwise sum of a vector of integer counts over all ranks (exact), in place.
+  void sum_in_place(std::vector<std::uint32_t>& counts) const {
+    detail::check_mpi(MPI_Allreduce(MPI_IN_PLACE, counts.data(), int(counts.size()), MPI_UINT32_T,
+                                    MPI_SUM, comm_),
+                      "MPI_Allreduce");
+  }
+
+  /// Runs check (a validation that throws sph::invalid_argument) on every rank; if it threw on
+  /// any, every rank throws collective_error with the message of the lowest such rank, so that
+  /// the job refuses bad input once, with one message, and no rank goes on alone.
+  template <class Check>
+  void agree(Check&& check) const {
+    std::string message;
+    try {
+      check();
+    } catch (const std::exception& e) {
+      message = e.what();
+      if (message.empty()) message = "sph: an input check failed without a message";
+    }
+    const int first = min(message.empty() ? size_ : rank_);
+    if (first == size_) return;
+    int length = rank_ == first ? int(message.size()) : 0;
+    detail::check_mpi(MPI_Bcast(&length, 1, MPI_INT, first, comm_), "MPI_Bcast");
+    message.resize(std::size_t(length));
+    detail::check_mpi(MPI_Bcast(message.data(), length, MPI_CHAR, first, comm_), "MPI_Bcast");
+    throw collective_error(message);
+  }
+
+  /// Sends records[offsets[q], offsets[q + 1]) to rank q, for every q (offsets has size() + 1
+  /// entries), and returns what every rank sent to this one, in increasing order of the
+  /// sender; sources, if given, receives the sender of each returned record. T is copied as
+  /// bytes (trivially copyable).
+  template <class T>
+  std::vector<T> exchange(std::span<const T> records, std::span<const std::size_t> offsets,
+                          std::vector<int>* sources = nullptr) const {
+    static_assert(std::is_trivially_copyable_v<T>, "exchanged records are copied as bytes");
+    require(offsets.size() == std::size_t(size_) + 1, "offsets size", offsets.size(),
+            "must be the number of ranks + 1");
+    std::vector<int> send_counts(std::size_t(size_)), send_displs(std::size_t(size_));
+    for (int q = 0; q < size_; ++q) {
+      send_counts[std::size_t(q)] =
+          byte_count<T>(offsets[std::size_t(q) + 1] - offsets[std::size_t(q)]);
+      send_displs[std::size_t(q)] = byte_count<T>(offsets[std::size_t(q)]);
+    }
+    std::vector<int> recv_counts(std::size_t(size_)), recv_displs(std::size_t(size_));
+    detail::check_mpi(
+        MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_),
+        "MPI_Alltoall");
+    std::size_t total = 0;
+    for (int q = 0; q < size_; ++q) {
+      recv_displs[std::size_t(q)] = int(total);
+      total += std::size_t(recv_counts[std::size_t(q)]);
+      require(total <= std::size_t(INT_MAX), "bytes received in one exchange", total,
+              "must be < 2^31 (MPI's int counts)");
+    }
+    std::vector<T> received(total / sizeof(T));
+    detail::check_mpi(
+        MPI_Alltoallv(records.data(), send_counts.data(), send_displs.data(), MPI_BYTE,
+                      received.data(), recv_counts.data(), recv_displs.data(), MPI_BYTE, comm_),
+        "MPI_Alltoallv");
+    if (sources) {
+      sources->clear();
+      for (int q = 0; q < size_; ++q) {
+        sources->insert(sources->end(), std::size_t(recv_counts[std::size_t(q)]) / sizeof(T), q);
+      }
+    }
+    return received;
+  }
+
+ private:
+  template <class T>
+  T reduce(T value, MPI_Op op) const {
+    T out{};
+    detail::check_mpi(MPI_Allreduce(&value, &out, 1, detail::datatype<T>(), op, comm_),
+                      "MPI_Allreduce");
+    return out;
+  }
+
+  template <class T>
+  static int byte_count(std::size_t records) {
+    const std::size_t bytes = records * sizeof(T);
+    require(bytes <= std::size_t(INT_MAX), "bytes sent to one rank", bytes,
+            "must be < 2^31 (MPI's int counts)");
+    return int(bytes);
+  }
+
+  MPI_Comm comm_;
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+/// Runs body(comm) and returns its exit status, so that no failure leaves the job hanging:
+/// - a collective_error (every rank has it, Communicator::agree) is printed once, by rank 0, as
+///   it is, and every rank returns 2;
+/// - any other exception is printed by the rank that caught it, as "sph: rank r of n: what",
+///   and MPI_Abort ends every rank of the job with status 1, since the others may be waiting
+///   for this one in a collective call.
+template <class Body>
+int run_guarded(const Communicator& comm, Body&& body) {
+  try {
+    return body(comm);
+  } catch (const collective_error& e) {
+    if (comm.rank() == 0) std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sph: rank %d of %d: %s\n", comm.rank(), comm.size(), e.what());
+  } catch (...) {
+    std::fprintf(stderr, "sph: rank %d of %d: unknown exception\n", comm.rank(), comm.size());
+  }
+  std::fflush(stderr);
+  MPI_Abort(comm.get(), 1);
+  return 1;
+}
+
+}  // namespace sph::distributed
