@@ -6,3 +6,7 @@ target_include_directories(sph_tests PRIVATE ${DOCTEST_INCLUDE_DIR})
 target_link_libraries(sph_tests PRIVATE sph::sph sph_project_flags)
 target_compile_definitions(sph_tests PRIVATE SPH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/data")
 add_test(NAME sph_tests COMMAND sph_tests)
+
+if(SPH_WITH_MPI)
+  add_subdirectory(mpi)
+endif()

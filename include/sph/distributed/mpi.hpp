@@ -136,13 +136,14 @@ class Communicator {
     static_assert(std::is_trivially_copyable_v<T>, "exchanged records are copied as bytes");
     require(offsets.size() == std::size_t(size_) + 1, "offsets size", offsets.size(),
             "must be the number of ranks + 1");
-    std::vector<int> send_counts(std::size_t(size_)), send_displs(std::size_t(size_));
+    const std::size_t ranks = std::size_t(size_);
+    std::vector<int> send_counts(ranks, 0), send_displs(ranks, 0);
     for (int q = 0; q < size_; ++q) {
       send_counts[std::size_t(q)] =
           byte_count<T>(offsets[std::size_t(q) + 1] - offsets[std::size_t(q)]);
       send_displs[std::size_t(q)] = byte_count<T>(offsets[std::size_t(q)]);
     }
-    std::vector<int> recv_counts(std::size_t(size_)), recv_displs(std::size_t(size_));
+    std::vector<int> recv_counts(ranks, 0), recv_displs(ranks, 0);
     detail::check_mpi(
         MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_),
         "MPI_Alltoall");
