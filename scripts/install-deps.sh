@@ -25,6 +25,7 @@ PACKAGES=(
   libclang-rt-14-dev  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14
   libfuzzer-14-dev  # libFuzzer's headers and library (as the issue names it)
   libomp-14-dev     # LLVM OpenMP and its Archer tool, for ThreadSanitizer (scripts/tsan.sh)
+  libopenmpi-dev openmpi-bin  # the optional distributed layer (SPH_WITH_MPI) and its tests
 )
 
 SUDO=()

@@ -42,6 +42,7 @@
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/particle_io.hpp>
 #include <sph/solver/particle_store.hpp>
+#include <sph/solver/partition.hpp>
 #include <sph/solver/pointwise_passes.hpp>
 #include <sph/solver/shifting_pass.hpp>
 #include <sph/solver/sps_pass.hpp>
@@ -63,11 +64,14 @@ namespace sph {
 /// IntegrableSystem its integrator advances; step() or run_until() advance it. Every component
 /// is checked at the declaration, against the concept of its family for this S and D
 /// (KernelFor, ViscosityFor, DensityTreatmentFor, IntegratorFor: components.hpp;
-/// BoundaryFor: boundary/concepts.hpp; ParticleShifting: shifting/concepts.hpp).
+/// BoundaryFor: boundary/concepts.hpp; ParticleShifting: shifting/concepts.hpp). PartitionT
+/// says which particles this process computes: all (detail::WholeDomain), or its share of a
+/// run over MPI ranks (sph::distributed::MpiPartition, distributed/partition.hpp).
 template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
           ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
           IntegratorFor<S, D> IntegratorT, BoundaryFor<D> BoundaryT,
-          TransportCorrection TransportT = NoXsph, ParticleShifting<D> ShiftingT = NoShifting>
+          TransportCorrection TransportT = NoXsph, ParticleShifting<D> ShiftingT = NoShifting,
+          class PartitionT = detail::WholeDomain>
 requires(D == 2 || D == 3) class Solver {
  public:
   using scalar_type = S;               ///< Scalar type of the particle state.
@@ -84,14 +88,19 @@ requires(D == 2 || D == 3) class Solver {
   /// Boundary densities from ghost nodes (an InterpolatingBoundary such as mDBC).
   static constexpr bool uses_ghost_nodes = detail::interpolates_density<BoundaryT>;
   static constexpr int tau_size = detail::symmetric_size<D>;  ///< Independent components of tau.
+  /// One share of a run over several processes (PartitionT::distributed): the particles here
+  /// are this rank's own and a halo of copies of the other ranks' within reach.
+  static constexpr bool distributed = PartitionT::distributed;
 
   /// Validates params and init (throws sph::invalid_argument naming the parameter), stores the
-  /// particles (boundary first, then fluid) and sorts them by cell.
+  /// particles (boundary first, then fluid) and sorts them by cell. A distributed solver is
+  /// given the whole scene on every rank and keeps its share (MpiPartition::select).
   Solver(ComponentsType components, const SolverParameters<S, D>& params,
-         const InitialParticles<S, D>& init)
+         const InitialParticles<S, D>& init, PartitionT partition = {})
       : c_(std::move(components)),
         p_(params),
-        plane_{params.symmetry_axis, params.symmetry_position} {
+        plane_{params.symmetry_axis, params.symmetry_position},
+        part_(std::move(partition)) {
     detail::validate(p_, c_.kernel.h(), init);
     detail::validate_components(c_, p_);
     if constexpr (uses_ghost_nodes) {
@@ -105,7 +114,13 @@ requires(D == 2 || D == 3) class Solver {
     skin_ = p_.skin < 0 ? default_skin(p_.h, p_.courant) : p_.skin;
     grid_ = CellGrid<S, D>(p_.domain, radius_ + skin_);
     mass_ = p_.rho0 * std::pow(p_.dx, S(D));
-    s_.assign(init, p_.rho0, uses_ghost_nodes);
+    if constexpr (distributed) {
+      part_.template require_supported<Solver>(p_);
+      s_.assign(part_.select(init, grid_), p_.rho0, uses_ghost_nodes);
+      part_.assign_ids(s_);
+    } else {
+      s_.assign(init, p_.rho0, uses_ghost_nodes);
+    }
     s_.sort_boundary(grid_);
     sort_fluid();
     const S too_close = p_.min_initial_distance_fraction * p_.dx;
@@ -143,15 +158,19 @@ requires(D == 2 || D == 3) class Solver {
   /// d rho/dt, dv/dt and V for every particle at the current state.
   void evaluate_rates() {
     ++counters_.evaluations;
+    if constexpr (distributed) part_.refresh_halo(s_);
     bound_boundary_density();
     plane_.refresh_ghosts(s_);
     if constexpr (uses_ghost_nodes) detail::ghost_node_pass(c_, s_, grid_, radius_, mass_);
     update_pressure_terms();
     if constexpr (uses_sps) {
       detail::sps_pass(c_, s_, grid_, radius_, mass_);
+      if constexpr (distributed) part_.refresh_halo_stress(s_);
       plane_.mirror_stress(s_);
     }
-    record(detail::fluid_pass(c_, s_, grid_, radius_, mass_, p_.h, p_.gravity));
+    auto found = detail::fluid_pass(c_, s_, grid_, radius_, mass_, p_.h, p_.gravity);
+    if constexpr (distributed) part_.reduce_limits(found, limits_.c_max);
+    record(found);
     if constexpr (BoundaryT::evolves_density) detail::boundary_pass(c_, s_, grid_, radius_, mass_);
   }
 
@@ -181,6 +200,8 @@ requires(D == 2 || D == 3) class Solver {
     sort_fluid();
     const S dt = c_.integrator.step(*this);
     bound_boundary_density();
+    // the halo's copies took the step with incomplete sums: they are set to their owners' state
+    if constexpr (distributed) part_.refresh_halo(s_);
     if constexpr (uses_shifting) shift_particles(dt);
     last_dt_ = dt;
     time_ += double(dt);
@@ -188,6 +209,7 @@ requires(D == 2 || D == 3) class Solver {
     if constexpr (DensityT::reinitialises) {
       if (counters_.steps % c_.density.period() == 0) {
         reinitialise_density();
+        if constexpr (distributed) part_.refresh_halo(s_);
         filtered = true;
       }
     }
@@ -230,6 +252,7 @@ requires(D == 2 || D == 3) class Solver {
   void save_state(StateWriter& w) const {
     static_assert(CheckpointableIntegrator<IntegratorT>,
                   "the integrator must provide save_state/load_state to be checkpointed");
+    static_assert(!distributed, "a distributed solver cannot be checkpointed yet (issue 15)");
     if (failure_) {
       throw checkpoint_error("sph: an unstable run cannot be checkpointed: " + failure_->message());
     }
@@ -249,6 +272,7 @@ requires(D == 2 || D == 3) class Solver {
   void load_state(StateReader& r) {
     static_assert(CheckpointableIntegrator<IntegratorT>,
                   "the integrator must provide save_state/load_state to be checkpointed");
+    static_assert(!distributed, "a distributed solver cannot be checkpointed yet (issue 15)");
     r.expect_text(signature(), "composition and parameters");
     const auto particles = detail::read_particles(r, s_, p_.domain);
     // one record per fluid particle the checkpointed run removed
@@ -286,6 +310,9 @@ requires(D == 2 || D == 3) class Solver {
   const std::vector<Exclusion>& exclusions() const { return exclusions_; }
   /// The components.
   const ComponentsType& components() const { return c_; }
+  /// The partition: which particles are this process's own (owned(i)); in a distributed run
+  /// also the decomposition and the communicator.
+  const PartitionT& partition() const { return part_; }
   /// The run-time parameters.
   const SolverParameters<S, D>& parameters() const { return p_; }
   /// Mass of one particle, rho0 dx^D (every particle has the same mass).
@@ -375,8 +402,10 @@ requires(D == 2 || D == 3) class Solver {
   void sort_fluid() {
     detail::wrap_periodic(s_, p_.domain);
     plane_.reflect(s_);
+    if constexpr (distributed) part_.redistribute(s_, grid_);
     s_.sort_fluid(grid_);
     c_.integrator.reorder(s_.full_order);
+    if constexpr (distributed) part_.after_sort(s_, grid_);
     plane_.rebuild_ghosts(s_, grid_, radius_ + skin_);
   }
 
@@ -415,6 +444,7 @@ requires(D == 2 || D == 3) class Solver {
     const detail::StepFacts<S> facts{time_, counters_.steps,   dt, closest_r2_, closest_particle_,
                                      skin_, exclusions_.size()};
     auto failure = detail::stability_check(s_, p_, facts, excluded_scratch_, marked_scratch_);
+    if constexpr (distributed) failure = part_.agree(std::move(failure));
     if (failure) return failure;
     if (!marked_scratch_.empty()) {
       s_.remove_fluid(marked_scratch_);
@@ -428,6 +458,7 @@ requires(D == 2 || D == 3) class Solver {
   ComponentsType c_;
   SolverParameters<S, D> p_;
   detail::SymmetryPlane<S, D> plane_;
+  PartitionT part_;
   S radius_ = 0, skin_ = 0, mass_ = 0;
   CellGrid<S, D> grid_{};
   detail::ThreadGovernor governor_;

@@ -1,0 +1,165 @@
+// The distributed solver against one process, bit for bit: the same scene stepped by one solver
+// that holds every particle and by one MpiPartition solver per rank (1 to 4 ranks). After every
+// step the time step is the same, no particle is lost or doubled, and at the end every rank's own
+// particles have exactly the positions, velocities and densities of the single process. The
+// water is given a drift of 1 m/s, so that particles migrate between ranks during the run.
+#include <doctest/doctest.h>
+
+#include <cstdint>
+#include <sph/distributed/mpi.hpp>
+#include <sph/distributed/partition.hpp>
+#include <sph/sph.hpp>
+#include <vector>
+
+#include "../solver_test_support.hpp"
+#include "tank_scene.hpp"
+
+namespace {
+
+namespace dist = sph::distributed;
+using sph_test::Vec;
+
+/// A solver type over the whole set, and the same composition as one rank's share.
+template <class S, class Visc, class Dens, class Integ, class Transport>
+struct Pair {
+  using Whole = sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
+                            sph::DynamicBoundary<S>, Transport>;
+  using Share =
+      sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
+                  sph::DynamicBoundary<S>, Transport, sph::NoShifting, dist::MpiPartition<S, 3>>;
+};
+
+template <class S>
+sph_test::Numbers<S> coarse() {
+  sph_test::Numbers<S> n;
+  n.dx = S(0.02);
+  n.h = S(1.3) * n.dx;
+  return n;
+}
+
+/// Steps both for `steps` steps; half: model the half y < 0.12 m with a symmetry plane.
+template <class P, class MakeComponents>
+void check_steps_bitwise(MakeComponents&& make, int steps, bool half) {
+  using S = typename P::Whole::scalar_type;
+  const sph_test::SingleThread one_thread;
+  const dist::Communicator comm;
+  const auto n = coarse<S>();
+  const Vec<S, 3> hi(S(0.6), S(0.24), S(0.36));
+  auto p = sph_test::parameters<S, 3>(n, S(0), S(1), S(9.81));
+  p.domain.hi = hi;
+  auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
+  if (half) {
+    p.symmetry_axis = 1;
+    p.symmetry_position = S(0.12);
+    auto keep = [&](auto& positions, auto&... per_particle) {
+      std::size_t w = 0;
+      for (std::size_t k = 0; k < positions.size(); ++k) {
+        if (positions[k][1] > p.symmetry_position) continue;
+        positions[w] = positions[k];
+        ((per_particle[w] = per_particle[k]), ...);
+        ++w;
+      }
+      positions.resize(w);
+      (per_particle.resize(w), ...);
+    };
+    keep(init.boundary, init.boundary_density);
+    keep(init.fluid, init.fluid_velocity, init.fluid_density);
+  }
+  typename P::Whole whole(make(n), p, init);
+  typename P::Share share(make(n), p, init, dist::MpiPartition<S, 3>(comm));
+  std::size_t dt_differs = 0, count_wrong = 0, migrated = 0;
+  for (int k = 0; k < steps; ++k) {
+    const auto fail_whole = whole.step();
+    const auto fail_share = share.step();
+    REQUIRE_FALSE(fail_whole);
+    REQUIRE_FALSE(fail_share);
+    if (share.last_time_step() != whole.last_time_step()) ++dt_differs;
+    std::uint64_t own_fluid = 0;
+    for (std::size_t i = share.fluid_range().first; i < share.fluid_range().second; ++i) {
+      own_fluid += share.partition().owned(i) ? 1 : 0;
+    }
+    if (comm.sum(own_fluid) != whole.fluid_count()) ++count_wrong;
+    migrated += share.partition().last_migration().records;
+  }
+  CHECK(dt_differs == 0);
+  CHECK(count_wrong == 0);
+  CHECK(share.time() == whole.time());
+  if (comm.size() > 1) CHECK(comm.sum(std::uint64_t(migrated)) > 0);
+
+  // every own particle as in the single process
+  std::vector<std::size_t> index_of(whole.size());
+  for (std::size_t i = 0; i < whole.size(); ++i) index_of[whole.id(i)] = i;
+  std::uint64_t compared = 0, differ = 0;
+  for (std::size_t i = 0; i < share.size(); ++i) {
+    if (!share.partition().owned(i)) continue;
+    ++compared;
+    const std::size_t j = index_of[share.id(i)];
+    const bool same = share.position(i) == whole.position(j) &&
+                      share.velocity(i) == whole.velocity(j) &&
+                      share.density(i) == whole.density(j);
+    if (!same) ++differ;
+  }
+  INFO("rank ", comm.rank(), " of ", comm.size(), ": ", compared, " own of ", share.size(),
+       " here; ", migrated, " migrated in ", steps, " steps");
+  CHECK(differ == 0);
+  CHECK(comm.sum(compared) == whole.size());
+}
+
+}  // namespace
+
+TEST_CASE(
+    "distributed solver: bit for bit one process (float, symplectic, artificial, delta-SPH, "
+    "XSPH)") {
+  using S = float;
+  using P =
+      Pair<S, sph::ArtificialViscosity<S>, sph::DeltaSph<S>, sph::Symplectic<S, 3>, sph::Xsph<S>>;
+  check_steps_bitwise<P>(
+      [](const sph_test::Numbers<S>& n) {
+        return typename P::Whole::ComponentsType{
+            sph::WendlandC2<S, 3>(n.h),
+            sph::Tait<S>(S(sph_test::rho0), n.c0),
+            sph_test::artificial(n),
+            sph::DeltaSph<S>(
+                {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
+            sph::Symplectic<S, 3>(),
+            sph::DynamicBoundary<S>(S(sph_test::rho0)),
+            sph::Xsph<S>(S(0.5))};
+      },
+      80, false);
+}
+
+TEST_CASE(
+    "distributed solver: bit for bit one process (double, predictor-corrector, laminar+SPS, MLS)") {
+  using S = double;
+  using P = Pair<S, sph::LaminarSpsViscosity<S>, sph::MlsFilter, sph::PredictorCorrector<S, 3>,
+                 sph::NoXsph>;
+  check_steps_bitwise<P>(
+      [](const sph_test::Numbers<S>& n) {
+        return typename P::Whole::ComponentsType{
+            sph::WendlandC2<S, 3>(n.h),
+            sph::Tait<S>(S(sph_test::rho0), n.c0),
+            sph::LaminarSpsViscosity<S>({.nu0 = 1e-6, .h = n.h, .dl = n.dx}),
+            sph::MlsFilter(10),
+            sph::PredictorCorrector<S, 3>(),
+            sph::DynamicBoundary<S>(S(sph_test::rho0)),
+            sph::NoXsph{}};
+      },
+      40, false);
+}
+
+TEST_CASE("distributed solver: bit for bit one process with a symmetry plane (float, symplectic)") {
+  using S = float;
+  using P = Pair<S, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, sph::Symplectic<S, 3>,
+                 sph::NoXsph>;
+  check_steps_bitwise<P>(
+      [](const sph_test::Numbers<S>& n) {
+        return typename P::Whole::ComponentsType{sph::WendlandC2<S, 3>(n.h),
+                                                 sph::Tait<S>(S(sph_test::rho0), n.c0),
+                                                 sph_test::artificial(n),
+                                                 sph::NoDensityTreatment{},
+                                                 sph::Symplectic<S, 3>(),
+                                                 sph::DynamicBoundary<S>(S(sph_test::rho0)),
+                                                 sph::NoXsph{}};
+      },
+      60, true);
+}
