@@ -61,6 +61,12 @@ if(SPH_WITH_MPI)
   add_library(sph::mpi ALIAS sph_mpi)
   set_target_properties(sph_mpi PROPERTIES EXPORT_NAME mpi)
   target_link_libraries(sph_mpi INTERFACE sph MPI::MPI_CXX)
+  # Bit for bit on any number of ranks: a distributed solver is another instantiation than the
+  # single-process one, and with contraction on, the compiler may fuse a * b + c into one FMA in
+  # one instantiation and not in the other (measured: a test differed from step 11 on). With it
+  # off, every operation rounds as written, whatever the inlining.
+  target_compile_options(sph_mpi INTERFACE
+    $<$<OR:$<CXX_COMPILER_ID:GNU>,$<CXX_COMPILER_ID:Clang>>:-ffp-contract=off>)
 endif()
 
 # Flags for the project's own executables only; the interface target stays flag-free.

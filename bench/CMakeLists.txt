@@ -6,8 +6,10 @@ foreach(src ${SPH_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sph::sph sph_project_flags benchmark::benchmark)
 endforeach()
-# bench_solver builds the dam-break example's MARIN scene from its scene file.
+# bench_solver and bench_decomposition build the dam-break example's MARIN scene from its file.
 find_package(tomlplusplus REQUIRED)
-target_link_libraries(bench_solver PRIVATE tomlplusplus::tomlplusplus)
-target_compile_definitions(bench_solver PRIVATE
-  SPH_DAMBREAK_DIR="${PROJECT_SOURCE_DIR}/examples/dambreak")
+foreach(name bench_solver bench_decomposition)
+  target_link_libraries(${name} PRIVATE tomlplusplus::tomlplusplus)
+  target_compile_definitions(${name} PRIVATE
+    SPH_DAMBREAK_DIR="${PROJECT_SOURCE_DIR}/examples/dambreak")
+endforeach()

@@ -38,6 +38,8 @@ table = [
     (["--density-band", "2"], "invalid --density-band '2'"),
     (["--min-distance", "1"], "invalid --min-distance '1'"),
     (["--exclude-max", "-1"], "invalid --exclude-max '-1'"),
+    (["--rebalance-above", "0.5"], "invalid --rebalance-above '0.5': must be 0 (never) or a number in [1, 100]"),
+    (["--rebalance-above", "nan"], "invalid --rebalance-above 'nan'"),
     (["--exclude-max", "2.5"], "invalid --exclude-max '2.5'"),
     (["--threads", "0"], "invalid --threads '0'"),
     (["--vtk-every", "-1"], "invalid --vtk-every '-1'"),

@@ -116,4 +116,7 @@ TEST_CASE("probe: a floor sensor under still water reads the hydrostatic pressur
                   sph::invalid_argument);
   CHECK_THROWS_AS(sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), up, {.offset_h = 4}),
                   sph::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), up, {.min_kernel_sum = 2}),
+      "sph: min_kernel_sum = 2: must be in [0, 1]", sph::invalid_argument);
 }

@@ -27,6 +27,9 @@
 #include "run.hpp"
 #include "scene.hpp"
 #include "studies.hpp"
+#ifdef SPH_DAMBREAK_MPI
+#include "mpi_session.hpp"
+#endif
 
 namespace {
 
@@ -94,6 +97,8 @@ Options (default in brackets; "scene:" marks the default scene's [run] value):
                       --max-steps, --vtk-every, --checkpoint-every default to the
                       checkpointed run's; outputs continue in --out (default: the
                       checkpoint's folder)
+  --rebalance-above F under mpirun: cut the cells again when the largest rank's work
+                      passes F times the mean; 0 = never, else in [1, 100] [1.1]
   --half              model y in [0, 0.5] with a symmetry plane (mirrored ghost
                       particles) at y = 0.5: about half the particles and time
   --no-progress       no progress line
@@ -109,6 +114,10 @@ stability: for each of the 12 cases, the largest Courant number in [0.05, 1] for
 Outputs: gauges.csv, pressure.csv, run.json (and particles_*.vtu, particles.pvd).
 SIGINT or SIGTERM (Ctrl-C) finishes the current step, writes OUT/checkpoint.sphc, flushes
 every output and exits with status 4; a second signal kills at once.
+Under mpirun (a build with SPH_WITH_MPI), mpirun -np N sph-dambreak [options] shares one run
+between N processes, with the same outputs bit for bit (docs/distributed.md); rank 0 writes
+them, each rank its piece of the snapshots (particles_*.pvtu). Not distributed yet: Verlet
+(cases 5-8), shifting (case 13), mdbc, --exclude-max, checkpoints, study and stability.
 Exit status: 0 completed, 2 bad option or unreadable checkpoint, 3 the run was unstable (see
 run.json), 4 interrupted by a signal (resume with --resume OUT/checkpoint.sphc).
 )";
@@ -158,6 +167,9 @@ const std::set<std::string> scene_options{
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef SPH_DAMBREAK_MPI
+  dambreak::MpiSession mpi(argc, argv);
+#endif
   Options o;
   bool with_delta = false;
   std::vector<double> dxs{0.04};
@@ -272,6 +284,11 @@ int main(int argc, char** argv) {
       o.scene.measured_file = std::filesystem::absolute(v).string();
     } else if (a == "--half") {
       o.half = true;
+    } else if (a == "--rebalance-above") {
+      o.rebalance_above = number(a, v, 0, 100, false, "must be 0 (never) or a number in [1, 100]");
+      if (o.rebalance_above > 0 && o.rebalance_above < 1) {
+        bad(a, v, "must be 0 (never) or a number in [1, 100]");
+      }
     } else if (a == "--checkpoint-every") {
       o.checkpoint_every = number(a, v, 0, 20, false, "must be in [0, 20] seconds");
     } else if (a == "--no-progress") {
@@ -294,6 +311,10 @@ int main(int argc, char** argv) {
       with_delta = true;
     }  // --scene and --resume were applied above
   }
+#ifdef SPH_DAMBREAK_MPI
+  o.ranks = mpi.size();
+  if (o.ranks > 1) dambreak::require_distributable(o, is_study || is_stability);
+#endif
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
   o.threads = omp_get_max_threads();
@@ -321,6 +342,9 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
+#ifdef SPH_DAMBREAK_MPI
+  mpi.speak();
+#endif
   try {
     if (is_study) return dambreak::study(o, dxs, cases, with_delta);
     if (is_stability) return dambreak::stability(o);
@@ -329,6 +353,9 @@ int main(int argc, char** argv) {
     if (r.status == "interrupted") return 4;
     return r.status == "completed" ? 0 : 3;
   } catch (const std::exception& e) {
+#ifdef SPH_DAMBREAK_MPI
+    if (o.ranks > 1) mpi.abort(e.what());
+#endif
     std::cerr << "sph-dambreak: " << e.what() << "\n";
     return 2;
   }

@@ -32,6 +32,8 @@ struct Options {
   double sample_every = 0.002;
   double vtk_every = 0;
   int threads = 0;
+  int ranks = 1;  // MPI processes the run is shared by (mpirun -np N, with SPH_WITH_MPI)
+  double rebalance_above = 1.1;  // cut the cells again above this work imbalance (0: never)
   bool progress = true;
   bool half = false;  // model y in [0, 0.5] with a symmetry plane at y = 0.5
   std::string out = "out/dambreak";

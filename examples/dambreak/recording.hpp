@@ -1,13 +1,16 @@
 #pragma once
 // The outputs a run records as it goes: gauges.csv and pressure.csv (a row per sample of the
 // scene's gauges and sensors, read with the library's probes), their series for the metrics,
-// and particle snapshots particles_*.vtu indexed by particles.pvd; and what a checkpoint keeps
+// particle snapshots particles_*.vtu indexed by particles.pvd, and in a distributed run
+// balance.csv (each rank's work over time); and what a checkpoint keeps
 // of them, so that a resumed run continues every file bit for bit.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <sph/distributed/decomposition.hpp>
 #include <sph/sph.hpp>
 #include <stdexcept>
 #include <string>
@@ -23,9 +26,12 @@ namespace dambreak {
 class Recorder {
  public:
   /// The probes of o's scene (in the half model a probe beyond the symmetry plane reads its
-  /// mirror image: the flow is symmetric) and the output paths in o.out.
-  explicit Recorder(const Options& o)
-      : scene_(o.scene),
+  /// mirror image: the flow is symmetric) and the output paths in o.out. writes: this process
+  /// writes gauges.csv, pressure.csv and particles.pvd (in a distributed run rank 0 alone; every
+  /// rank reads the probes, which is collective, and writes its piece of each snapshot).
+  explicit Recorder(const Options& o, bool writes = true)
+      : writes_(writes),
+        scene_(o.scene),
         gauges_path_(std::filesystem::path(o.out) / "gauges.csv"),
         pressure_path_(std::filesystem::path(o.out) / "pressure.csv"),
         out_(o.out),
@@ -49,6 +55,7 @@ class Recorder {
   /// New gauges.csv and pressure.csv with their header rows; throws std::runtime_error
   /// naming the file that cannot be created.
   void start() {
+    if (!writes_) return;
     gauges_file_.open(gauges_path_);
     pressure_file_.open(pressure_path_);
     check_open();
@@ -141,6 +148,22 @@ class Recorder {
       pressures_.columns[k].push_back(pk);
     }
     pressure_file_ << '\n';
+    if constexpr (Solver::distributed) {
+      // balance.csv: how evenly the ranks shared the last step's work (every rank knows it)
+      const auto& part = s.partition();
+      if (writes_) {
+        if (!balance_file_.is_open()) {
+          balance_file_.open(out_ / "balance.csv");
+          balance_file_ << "t,rebalances,imbalance";
+          for (int r = 0; r < part.ranks(); ++r) balance_file_ << ",work" << r;
+          balance_file_ << '\n';
+        }
+        balance_file_ << t << ',' << part.rebalances() << ','
+                      << sph::distributed::imbalance(part.work_per_rank());
+        for (const double w : part.work_per_rank()) balance_file_ << ',' << w;
+        balance_file_ << '\n' << std::flush;
+      }
+    }
     // On disk at once: a killed run keeps every sample taken, and `tail -f` shows progress.
     flush();
   }
@@ -152,6 +175,7 @@ class Recorder {
     std::vector<float> pos, vel, rho, p, kind;
     pos.reserve(3 * s.size());
     for (std::size_t i = 0; i < s.size(); ++i) {
+      if (!s.partition().owned(i)) continue;  // a halo copy: its owner writes it
       const auto x = s.position(i), v = s.velocity(i);
       for (int d = 0; d < 3; ++d) {
         pos.push_back(float(x[d]));
@@ -163,10 +187,32 @@ class Recorder {
     }
     char name[64];
     std::snprintf(name, sizeof name, "particles_%05d.vtu", index);
-    sph::write_vtu(
-        out_ / name, pos,
-        {{"velocity", 3, vel}, {"density", 1, rho}, {"pressure", 1, p}, {"kind", 1, kind}});
-    pvd_.add(s.time(), name);
+    const std::vector<sph::VtkField> fields{
+        {"velocity", 3, vel}, {"density", 1, rho}, {"pressure", 1, p}, {"kind", 1, kind}};
+    if constexpr (!Solver::distributed) {
+      sph::write_vtu(out_ / name, pos, fields);
+      pvd_.add(s.time(), name);
+    } else {
+      // one piece per rank, and rank 0 writes their index (.pvtu) once every piece is there
+      const auto& part = s.partition();
+      auto piece = [&](int rank) {
+        char piece_name[80];
+        std::snprintf(piece_name, sizeof piece_name, "particles_%05d_%d.vtu", index, rank);
+        return std::string(piece_name);
+      };
+      sph::write_vtu(out_ / piece(part.rank()), pos, fields);
+      part.synchronise();
+      if (!writes_) {
+        last_snapshot_ = s.time();  // what rank 0's collection says, so that all ranks agree
+        return;
+      }
+      std::vector<std::string> pieces;
+      for (int r = 0; r < part.ranks(); ++r) pieces.push_back(piece(r));
+      std::snprintf(name, sizeof name, "particles_%05d.pvtu", index);
+      sph::write_pvtu(out_ / name, pieces,
+                      {{"velocity", 3}, {"density", 1}, {"pressure", 1}, {"kind", 1}});
+      pvd_.add(s.time(), name);
+    }
   }
 
   /// Writes the buffered rows to gauges.csv and pressure.csv; throws std::runtime_error
@@ -174,6 +220,7 @@ class Recorder {
   /// success, with rows missing. (The file may then end inside a row; --resume from the last
   /// checkpoint cuts it back to the checkpoint's length.)
   void flush() {
+    if (!writes_) return;
     for (auto [file, path] :
          {std::pair{&gauges_file_, &gauges_path_}, std::pair{&pressure_file_, &pressure_path_}}) {
       file->flush();
@@ -186,6 +233,7 @@ class Recorder {
   /// Whether the last sample (snapshot) was taken before time t, or none was.
   bool sample_before(double t) const { return heights_.t.empty() || heights_.t.back() < t; }
   bool snapshot_before(double t) const {
+    if (!writes_) return !last_snapshot_ || *last_snapshot_ < t;
     return pvd_.entries().empty() || pvd_.entries().back().first < t;
   }
 
@@ -203,6 +251,7 @@ class Recorder {
     }
   }
 
+  bool writes_;
   const Scene& scene_;
   std::filesystem::path gauges_path_, pressure_path_, out_;
   std::vector<Gauge> gauges_;                 // the probes as sampled (mirrored in the half model)
@@ -210,8 +259,10 @@ class Recorder {
   std::vector<Sensor> sensors_;               // idem
   Series heights_, pressures_;
   std::ofstream gauges_file_, pressure_file_;
+  std::ofstream balance_file_;  // balance.csv of a distributed run (rank 0)
   std::uint64_t gauges_bytes_ = 0, pressure_bytes_ = 0;  // at the checkpoint resumed from
   sph::PvdWriter pvd_;
+  std::optional<double> last_snapshot_;  // time of the last snapshot, where pvd_ is not kept
 };
 
 }  // namespace dambreak

@@ -37,6 +37,7 @@ struct RunResult {
   std::vector<sph::Exclusion> exclusions;  // fluid particles removed (--exclude-max)
   double closest_approach = NAN, closest_approach_time = NAN;
   int threads = 1;
+  int ranks = 1;           // MPI processes
   std::string checkpoint;  // the last checkpoint written ("" if none)
   Metrics metrics;
 };
@@ -115,6 +116,7 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   run["closest_approach_over_dx"] = json_number(r.closest_approach);
   run["closest_approach_time"] = json_number(r.closest_approach_time);
   run["threads"] = r.threads;
+  run["ranks"] = r.ranks;
   run["resumed_from"] = json_text_or_null(o.resume);
   run["checkpoint"] = json_text_or_null(r.checkpoint);
   run["status"] = r.status;

@@ -56,8 +56,17 @@ struct Schedule {
   }
 };
 
+/// The partition a solver of o's run computes with: the whole domain (one process), or, for a
+/// distributed solver, the rank's share (run_distributed.cpp specialises it).
+template <class Partition>
+Partition make_partition(const Options&) {
+  return Partition{};
+}
+
 /// Runs the scene with a composed solver type; writes gauges.csv, pressure.csv, run.json
-/// and, with vtk_every > 0, particles_*.vtu indexed by particles.pvd into o.out.
+/// and, with vtk_every > 0, particles_*.vtu indexed by particles.pvd into o.out. With a
+/// distributed solver (under mpirun) every rank runs this, rank 0 writes the outputs, and
+/// every call on the solver and its probes is made by all ranks in the same order.
 template <class Solver, class MakeComponents>
 RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   namespace fs = std::filesystem;
@@ -75,25 +84,33 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
                                 " m (the water box lies inside obstacles, or within dx/2 of "
                                 "them, or is thinner than dx)");
   }
-  examples::create_output_folder(o.out);
-  Solver solver(make_components(h, dx, c0, eos), solver_parameters(o, dx, h, c0), particles);
+  if constexpr (!Solver::distributed) examples::create_output_folder(o.out);
+  Solver solver(make_components(h, dx, c0, eos), solver_parameters(o, dx, h, c0), particles,
+                make_partition<typename Solver::partition_type>(o));
+  const auto& part = solver.partition();
+  const bool writer = part.rank() == 0;
+  if constexpr (Solver::distributed) {
+    if (writer) examples::create_output_folder(o.out);
+    part.synchronise();
+  }
 
   RunResult r;
   r.dx = o.dx;
   r.h = double(h);
   r.c0 = double(c0);
-  r.fluid = solver.fluid_count();
-  r.boundary = solver.boundary_count();
+  r.fluid = particles.fluid.size();
+  r.boundary = particles.boundary.size();
   r.threads = o.threads;
+  r.ranks = part.ranks();
 
   const fs::path checkpoint_path = fs::path(o.out) / checkpoint_name;
-  Recorder rec(o);
+  Recorder rec(o, writer);
   Schedule when;
   when.next_checkpoint = o.checkpoint_every;
   long earlier_steps = 0;
   if (o.resume.empty()) {
     rec.start();
-  } else {
+  } else if constexpr (!Solver::distributed) {  // main.cpp refuses --resume under mpirun
     // Everything is read and checked before any output is touched.
     const std::string payload = sph::read_checkpoint_file(o.resume);
     sph::StateReader in(payload);
@@ -123,10 +140,11 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
       when.next_vtk += o.vtk_every;
     }
     const auto now = std::chrono::steady_clock::now();
-    if (o.progress && now - last_print > std::chrono::milliseconds(500)) {
+    if (writer && o.progress && now - last_print > std::chrono::milliseconds(500)) {
       last_print = now;
       const double wall = std::chrono::duration<double>(now - t0).count();
-      const double rate = double(s.counters().steps - earlier_steps) * double(s.size()) / wall;
+      const double rate =
+          double(s.counters().steps - earlier_steps) * double(r.fluid + r.boundary) / wall;
       const double eta = wall * (o.t_end - s.time()) / std::max(s.time() - t_start, 1e-9);
       std::fprintf(stderr, "\r  t = %.3f / %.3f s   steps %ld   %.3g particle-steps/s   left %s ",
                    s.time(), o.t_end, s.counters().steps, rate, format_duration(eta).c_str());
@@ -134,15 +152,17 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     }
   };
   auto save_checkpoint = [&](const Solver& s) {
-    sph::StateWriter w;
-    w.text(checkpoint_kind);
-    w.text(scene_signature(o));
-    w.text(run_settings(o));
-    when.save(w, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    rec.save(w);
-    s.save_state(w);
-    sph::write_checkpoint_file(checkpoint_path, w.bytes());
-    r.checkpoint = checkpoint_path.string();
+    if constexpr (!Solver::distributed) {  // main.cpp refuses checkpoints under mpirun
+      sph::StateWriter w;
+      w.text(checkpoint_kind);
+      w.text(scene_signature(o));
+      w.text(run_settings(o));
+      when.save(w, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      rec.save(w);
+      s.save_state(w);
+      sph::write_checkpoint_file(checkpoint_path, w.bytes());
+      r.checkpoint = checkpoint_path.string();
+    }
   };
 
   if (o.resume.empty()) observe(solver);
@@ -156,7 +176,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
       when.next_checkpoint += o.checkpoint_every;
       save_checkpoint(solver);
     }
-    if (stop_requested) {
+    if (part.any_rank(stop_requested != 0)) {
       interrupted = true;
       break;
     }
@@ -172,12 +192,14 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
       rec.snapshot(solver, when.vtk_index++);
     }
   }
-  if (o.progress) std::fprintf(stderr, "\n");
+  if (writer && o.progress) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.wall_seconds = when.earlier_wall + wall;
   r.steps = solver.counters().steps;
   r.simulated_time = solver.time();
-  r.particle_steps_per_second = double(r.steps - earlier_steps) * double(solver.size()) / wall;
+  const double particles_stepped =
+      Solver::distributed ? double(r.fluid + r.boundary) : double(solver.size());
+  r.particle_steps_per_second = double(r.steps - earlier_steps) * particles_stepped / wall;
   r.bytes_per_particle = solver.bytes_per_particle();
   r.mls_fallbacks = solver.counters().mls_fallbacks;
   r.exclusions = solver.exclusions();
@@ -201,9 +223,9 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     r.metrics = compute_metrics(rec.heights(), rec.pressures(), measured,
                                 std::min(o.t_end, r.simulated_time), sc);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "warning: %s; metrics not computed\n", e.what());
+    if (writer) std::fprintf(stderr, "warning: %s; metrics not computed\n", e.what());
   }
-  write_run_json(fs::path(o.out) / "run.json", o, r);
+  if (writer) write_run_json(fs::path(o.out) / "run.json", o, r);
   return r;
 }
 
@@ -212,19 +234,26 @@ RunResult run_predictor_corrector(const Options& o);
 RunResult run_verlet(const Options& o);
 RunResult run_symplectic(const Options& o);
 RunResult run_symplectic_mdbc(const Options& o);
+#ifdef SPH_DAMBREAK_MPI
+/// The run over the ranks of MPI_COMM_WORLD (run_distributed.cpp, built with SPH_WITH_MPI):
+/// symplectic or predictor-corrector, dynamic boundary particles, no shifting.
+RunResult run_distributed(const Options& o);
+#endif
 
 /// Dispatches the run-time choice of filter, viscosity, kernel and shifting to a compile-time
 /// composition for integrator I and boundary B. Shifting is composed with the Wendland kernel
 /// only, and mDBC with the Wendland kernel and the symplectic integrator only (main.cpp refuses
 /// the others), which keeps each translation unit at 18 solvers or fewer.
-template <template <class, int> class I, class B = sph::DynamicBoundary<S>, class Integrator>
+template <template <class, int> class I, class B = sph::DynamicBoundary<S>,
+          class Partition = sph::detail::WholeDomain, class Integrator>
 RunResult run_with_integrator(const Options& o, Integrator integrator) {
   constexpr bool ghost_nodes = sph::detail::interpolates_density<B>;
   auto with_kernel = [&]<class K>(K*) -> RunResult {
     auto with_visc = [&]<class V>(V*) -> RunResult {
       auto with_filter = [&]<class F>(F*) -> RunResult {
         auto with_shifting = [&]<class Sh>(Sh*) -> RunResult {
-          using Solver = sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, B, sph::Xsph<S>, Sh>;
+          using Solver =
+              sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, B, sph::Xsph<S>, Sh, Partition>;
           return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
             V visc = [&] {
               if constexpr (V::uses_sps) {
@@ -270,7 +299,7 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
                                                    shifting};
           });
         };
-        if constexpr (std::is_same_v<K, sph::WendlandC2<S, D>>) {
+        if constexpr (std::is_same_v<K, sph::WendlandC2<S, D>> && !Partition::distributed) {
           if (o.shifting == "fickian") {
             return with_shifting(static_cast<sph::FickianShifting<S, D>*>(nullptr));
           }
@@ -294,6 +323,9 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
 
 /// Runs o with the solver of its integrator (and filter, viscosity and kernel).
 inline RunResult run(const Options& o) {
+#ifdef SPH_DAMBREAK_MPI
+  if (o.ranks > 1) return run_distributed(o);
+#endif
   if (o.integrator == "predictor-corrector") return run_predictor_corrector(o);
   if (o.integrator == "verlet") return run_verlet(o);
   if (o.boundary == "mdbc") return run_symplectic_mdbc(o);

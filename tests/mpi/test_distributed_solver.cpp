@@ -1,7 +1,8 @@
 // The distributed solver against one process, bit for bit: the same scene stepped by one solver
 // that holds every particle and by one MpiPartition solver per rank (1 to 4 ranks). After every
 // step the time step is the same, no particle is lost or doubled, and at the end every rank's own
-// particles have exactly the positions, velocities and densities of the single process. The
+// particles have exactly the positions, velocities and densities of the single process, and the
+// water-height gauges and pressure sensors, read collectively, read exactly what it reads. The
 // water is given a drift of 1 m/s, so that particles migrate between ranks during the run.
 #include <doctest/doctest.h>
 
@@ -37,9 +38,11 @@ sph_test::Numbers<S> coarse() {
   return n;
 }
 
-/// Steps both for `steps` steps; half: model the half y < 0.12 m with a symmetry plane.
+/// Steps both for `steps` steps; half: model the half y < 0.12 m with a symmetry plane;
+/// rebalance: when the share cuts its cells again.
 template <class P, class MakeComponents>
-void check_steps_bitwise(MakeComponents&& make, int steps, bool half) {
+void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
+                         dist::RebalanceSettings rebalance = {}) {
   using S = typename P::Whole::scalar_type;
   const sph_test::SingleThread one_thread;
   const dist::Communicator comm;
@@ -66,7 +69,7 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half) {
     keep(init.fluid, init.fluid_velocity, init.fluid_density);
   }
   typename P::Whole whole(make(n), p, init);
-  typename P::Share share(make(n), p, init, dist::MpiPartition<S, 3>(comm));
+  typename P::Share share(make(n), p, init, dist::MpiPartition<S, 3>(comm, rebalance));
   std::size_t dt_differs = 0, count_wrong = 0, migrated = 0;
   for (int k = 0; k < steps; ++k) {
     const auto fail_whole = whole.step();
@@ -84,7 +87,12 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half) {
   CHECK(dt_differs == 0);
   CHECK(count_wrong == 0);
   CHECK(share.time() == whole.time());
+  // the run's counters, reduced over the ranks
+  CHECK(share.counters().interactions == whole.counters().interactions);
+  CHECK(share.counters().closest_approach == whole.counters().closest_approach);
   if (comm.size() > 1) CHECK(comm.sum(std::uint64_t(migrated)) > 0);
+  // with a threshold of 1 every step cuts again (the work is never exactly even)
+  if (rebalance.above == 1.0 && comm.size() > 1) CHECK(share.partition().rebalances() >= steps - 1);
 
   // every own particle as in the single process
   std::vector<std::size_t> index_of(whole.size());
@@ -99,8 +107,30 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half) {
                       share.density(i) == whole.density(j);
     if (!same) ++differ;
   }
+  // probes: water heights on a row of gauges and pressures on the floor and the far wall, read
+  // collectively, as one process reads them
+  std::size_t probes = 0, probes_differ = 0;
+  for (double gx = 0.05; gx < 0.56; gx += 0.05) {
+    const Vec<double, 3> foot(gx, 0.07, 0.04);
+    ++probes;
+    if (sph::water_height(share, foot, 0.36) != sph::water_height(whole, foot, 0.36))
+      ++probes_differ;
+    const Vec<double, 3> up(0, 0, 1);
+    ++probes;
+    if (sph::wall_pressure(share, foot, up) != sph::wall_pressure(whole, foot, up)) ++probes_differ;
+  }
+  for (double z = 0.05; z < 0.3; z += 0.04) {
+    const Vec<double, 3> at(0.56, 0.1, z), into(-1, 0, 0);
+    ++probes;
+    if (sph::wall_pressure(share, at, into) != sph::wall_pressure(whole, at, into)) ++probes_differ;
+  }
+  CHECK(probes > 20);
+  CHECK(probes_differ == 0);
+  CHECK(sph::water_height(whole, Vec<double, 3>(0.1, 0.07, 0.04), 0.36) > 0.1);  // a wet gauge
+
   INFO("rank ", comm.rank(), " of ", comm.size(), ": ", compared, " own of ", share.size(),
-       " here; ", migrated, " migrated in ", steps, " steps");
+       " here; ", migrated, " migrated in ", steps, " steps; ", share.partition().rebalances(),
+       " re-balances, imbalance ", sph::distributed::imbalance(share.partition().work_per_rank()));
   CHECK(differ == 0);
   CHECK(comm.sum(compared) == whole.size());
 }
@@ -162,4 +192,23 @@ TEST_CASE("distributed solver: bit for bit one process with a symmetry plane (fl
                                                  sph::NoXsph{}};
       },
       60, true);
+}
+
+TEST_CASE("distributed solver: bit for bit one process while re-balancing at every step") {
+  using S = float;
+  using P =
+      Pair<S, sph::ArtificialViscosity<S>, sph::DeltaSph<S>, sph::Symplectic<S, 3>, sph::Xsph<S>>;
+  check_steps_bitwise<P>(
+      [](const sph_test::Numbers<S>& n) {
+        return typename P::Whole::ComponentsType{
+            sph::WendlandC2<S, 3>(n.h),
+            sph::Tait<S>(S(sph_test::rho0), n.c0),
+            sph_test::artificial(n),
+            sph::DeltaSph<S>(
+                {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
+            sph::Symplectic<S, 3>(),
+            sph::DynamicBoundary<S>(S(sph_test::rho0)),
+            sph::Xsph<S>(S(0.5))};
+      },
+      40, true, {.above = 1.0});
 }

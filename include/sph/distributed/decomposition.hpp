@@ -22,10 +22,26 @@
 
 namespace sph::distributed {
 
-/// Work of each cell of grid for the balance, from the fluid and boundary particles per cell:
-/// the candidates the pair loops visit (each fluid particle scans every particle of its 3^D
-/// stencil, each boundary particle, where its density evolves, the fluid of its stencil), plus
-/// one per particle for the pointwise passes.
+/// Work of cell c of grid for the balance, from fluid(k) and boundary(k), the fluid and
+/// boundary particles of cell k: the candidates the pair loops visit (each fluid particle scans
+/// every particle of its 3^D stencil, each boundary particle, where its density evolves, the
+/// fluid of its stencil), plus one per particle for the pointwise passes.
+template <std::floating_point S, int D, class Fluid, class Boundary>
+double cell_work(const CellGrid<S, D>& grid, std::size_t c, Fluid&& fluid, Boundary&& boundary) {
+  const double nf = double(fluid(c)), nb = double(boundary(c));
+  if (nf + nb == 0) return 0.0;
+  double all = 0, wet = 0;
+  grid.for_each_neighbour_run(grid.coords_of_linear(c),
+                              [&](std::size_t first, std::size_t last, const auto&) {
+                                for (std::size_t k = first; k <= last; ++k) {
+                                  wet += double(fluid(k));
+                                  all += double(fluid(k)) + double(boundary(k));
+                                }
+                              });
+  return nf * all + nb * wet + nf + nb;
+}
+
+/// cell_work of every cell of grid, from the fluid and boundary particles per cell.
 template <std::floating_point S, int D>
 std::vector<double> pair_loop_work(const CellGrid<S, D>& grid,
                                    std::span<const std::uint32_t> fluid_per_cell,
@@ -35,19 +51,9 @@ std::vector<double> pair_loop_work(const CellGrid<S, D>& grid,
   require(boundary_per_cell.size() == grid.cell_count(), "boundary_per_cell size",
           boundary_per_cell.size(), "must be the grid's cell count");
   std::vector<double> work(grid.cell_count(), 0.0);
-  for (std::size_t c = 0; c < grid.cell_count(); ++c) {
-    const double nf = fluid_per_cell[c], nb = boundary_per_cell[c];
-    if (nf + nb == 0) continue;
-    double all = 0, fluid = 0;
-    grid.for_each_neighbour_run(grid.coords_of_linear(c),
-                                [&](std::size_t first, std::size_t last, const auto&) {
-                                  for (std::size_t k = first; k <= last; ++k) {
-                                    fluid += fluid_per_cell[k];
-                                    all += fluid_per_cell[k] + boundary_per_cell[k];
-                                  }
-                                });
-    work[c] = nf * all + nb * fluid + nf + nb;
-  }
+  auto fluid = [&](std::size_t k) { return fluid_per_cell[k]; };
+  auto boundary = [&](std::size_t k) { return boundary_per_cell[k]; };
+  for (std::size_t c = 0; c < grid.cell_count(); ++c) work[c] = cell_work(grid, c, fluid, boundary);
   return work;
 }
 

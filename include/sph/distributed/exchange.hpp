@@ -15,8 +15,8 @@ namespace sph::distributed {
 
 /// How many records and bytes one exchange sent from this rank to others (itself not counted).
 struct ExchangeVolume {
-  std::size_t records = 0;
-  std::size_t bytes = 0;
+  std::size_t records = 0;  ///< records sent
+  std::size_t bytes = 0;    ///< their bytes
 };
 
 namespace detail {

@@ -7,6 +7,7 @@
 /// option SPH_WITH_MPI); <sph/sph.hpp> does not include it.
 #include <mpi.h>
 
+#include <array>
 #include <climits>
 #include <cstddef>
 #include <cstdint>
@@ -91,6 +92,14 @@ class Communicator {
   T max(T value) const {
     return reduce(value, MPI_MAX);
   }
+  /// The elementwise largest of every rank's values, in one reduction.
+  template <class T, std::size_t N>
+  std::array<T, N> max(std::array<T, N> values) const {
+    detail::check_mpi(
+        MPI_Allreduce(MPI_IN_PLACE, values.data(), int(N), detail::datatype<T>(), MPI_MAX, comm_),
+        "MPI_Allreduce");
+    return values;
+  }
   /// The sum of every rank's value (integers: exact; floating point: in MPI's order, use it only
   /// where the order cannot matter).
   template <class T>
@@ -98,11 +107,27 @@ class Communicator {
     return reduce(value, MPI_SUM);
   }
 
+  /// Every rank's value, in rank order, on every rank.
+  std::vector<double> all_gather(double value) const {
+    std::vector<double> all(std::size_t(size_), 0.0);
+    detail::check_mpi(MPI_Allgather(&value, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, comm_),
+                      "MPI_Allgather");
+    return all;
+  }
+
   /// Elementwise sum of a vector of integer counts over all ranks (exact), in place.
   void sum_in_place(std::vector<std::uint32_t>& counts) const {
     detail::check_mpi(MPI_Allreduce(MPI_IN_PLACE, counts.data(), int(counts.size()), MPI_UINT32_T,
                                     MPI_SUM, comm_),
                       "MPI_Allreduce");
+  }
+
+  /// Elementwise sum of values over all ranks, in place. Exact where at most one rank holds a
+  /// non-zero value in each entry (how probes combine their readings); otherwise in MPI's order.
+  void sum_in_place(std::span<double> values) const {
+    detail::check_mpi(
+        MPI_Allreduce(MPI_IN_PLACE, values.data(), int(values.size()), MPI_DOUBLE, MPI_SUM, comm_),
+        "MPI_Allreduce");
   }
 
   /// Runs check (a validation that throws sph::invalid_argument) on every rank; if it threw on

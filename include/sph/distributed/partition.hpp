@@ -6,21 +6,16 @@
 ///   Sol solver(components, params, whole_scene, sph::distributed::MpiPartition<S, D>(comm));
 ///
 /// Each rank owns the particles of its cells of a CurveDecomposition (decomposition.hpp) and
-/// holds copies of the others' particles in the 3^D stencil of its cells (the halo); the pair
-/// loops run over its own cells only. What makes the results those of one process, bit for bit:
-/// - the same candidates in the same order: a rank's particles are sorted by cell exactly as
-///   one process sorts the whole set, because each particle carries its place in the previous
-///   sort (cell and position in the cell), and the stable cell sort of a subset ordered that way
-///   is the whole set's order restricted to the subset;
-/// - halo copies set to their owners' state before each rate evaluation, after the SPS stress,
-///   after each step and after the density filter (refresh_halo);
-/// - the time step's limits reduced exactly (maxima) over all ranks, and one verdict of the
-///   stability monitor for all (agree).
-/// Not yet distributed (refused at construction or compile time): integrators that keep a
-/// history between steps (Verlet), mDBC's ghost nodes, particle shifting, the removal of
-/// particles (MonitorSettings::max_excluded), checkpoints, and re-balancing during the run.
-/// Every rank is given the whole scene and keeps its share.
+/// holds copies of the others' particles in the 3^D stencil of its cells, the halo; the pair
+/// loops run over its own cells only. The results are those of one process, bit for bit: every
+/// particle carries its place in the last sort, so that a rank sorts its particles as one process
+/// sorts the whole set; the halo is refreshed (halo_plan.hpp) before each pass that reads it; the
+/// time step's limits are reduced exactly; the monitor's verdict is one for all (verdict.hpp);
+/// a re-balance changes who computes a particle, never the order of its sums. docs/distributed.md
+/// says why each holds, and what is not distributed yet (refused here by name).
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -28,7 +23,9 @@
 #include <sph/core/error.hpp>
 #include <sph/distributed/decomposition.hpp>
 #include <sph/distributed/exchange.hpp>
+#include <sph/distributed/halo_plan.hpp>
 #include <sph/distributed/mpi.hpp>
+#include <sph/distributed/verdict.hpp>
 #include <sph/integrator/predictor_corrector.hpp>
 #include <sph/integrator/symplectic.hpp>
 #include <sph/neighbour/cell_grid.hpp>
@@ -52,6 +49,14 @@ template <std::floating_point S, int D>
 inline constexpr bool steps_without_history<PredictorCorrector<S, D>> = true;
 }  // namespace detail
 
+/// When MpiPartition cuts the cells again during a run.
+struct RebalanceSettings {
+  /// Re-balance at the start of a step when the largest rank's work (at the last sort) is above
+  /// this multiple of the mean; >= 1, or 0 for never. The cuts leave at most the mean plus one
+  /// cell's work (CurveDecomposition), so a threshold near 1 re-balances every step.
+  double above = 1.1;
+};
+
 /// A rank's share of a distributed solver run (see the file's comment).
 template <std::floating_point S, int D>
 class MpiPartition {
@@ -59,8 +64,31 @@ class MpiPartition {
   static constexpr bool distributed = true;  ///< the solver calls the hooks below
 
   /// The share of this rank of comm (every rank of comm constructs its solver with the same
-  /// scene and parameters).
-  explicit MpiPartition(const Communicator& comm) : comm_(comm) {}
+  /// scene and parameters, and the same settings).
+  explicit MpiPartition(const Communicator& comm, RebalanceSettings settings = {})
+      : comm_(comm), settings_(settings) {
+    require(settings.above == 0 || (settings.above >= 1 && std::isfinite(settings.above)),
+            "RebalanceSettings::above", settings.above,
+            "must be 0 (never) or a finite number >= 1");
+  }
+  /// The share of this rank of MPI_COMM_WORLD.
+  MpiPartition() : MpiPartition(Communicator()) {}
+
+  /// Every rank's work at the last sort (cell_work summed over its cells), in rank order.
+  const std::vector<double>& work_per_rank() const { return work_per_rank_; }
+  /// Times the cells were cut again during the run.
+  long rebalances() const { return rebalances_; }
+
+  /// This process's rank; rank 0 writes the outputs.
+  int rank() const { return comm_.rank(); }
+  /// Number of ranks.
+  int ranks() const { return comm_.size(); }
+  /// True when flag is true on any rank (a stop request, say). Collective.
+  bool any_rank(bool flag) const { return comm_.max(flag ? 1 : 0) == 1; }
+  /// Waits until every rank is here (MPI_Barrier). Collective.
+  void synchronise() const {
+    sph::distributed::detail::check_mpi(MPI_Barrier(comm_.get()), "MPI_Barrier");
+  }
 
   /// The communicator.
   const Communicator& communicator() const { return comm_; }
@@ -73,6 +101,17 @@ class MpiPartition {
   /// What the last redistribution sent to other ranks: migrating particles, then the halo.
   const ExchangeVolume& last_migration() const { return migration_; }
   const ExchangeVolume& last_halo() const { return halo_; }  ///< see last_migration()
+
+  /// Probes: true on the one rank that owns the cell of point x (as the solver's scalar rounds
+  /// it), whose particles and halo hold every particle within reach of x.
+  template <class Point>
+  bool holds_point(const Point& x) const {
+    const auto& g = dec_->grid();
+    return dec_->owner(g.linear(g.coords([&](int d) { return S(x[d]); }))) == comm_.rank();
+  }
+  /// Probes: the values each rank read where holds_point, summed over the ranks (exact: one
+  /// rank reads each point, the others add zeros). Collective.
+  void sum_over_ranks(std::span<double> values) const { comm_.sum_in_place(values); }
 
   // ---- the calls the solver makes (Solver with PartitionT = MpiPartition) ----
 
@@ -148,6 +187,7 @@ class MpiPartition {
   template <class Store>
   void redistribute(Store& s, const CellGrid<S, D>& grid) {
     if (!sorted_) return;
+    const bool rebalance = settings_.above > 0 && imbalance(work_per_rank_) > settings_.above;
     std::vector<Moving> own;
     for (std::size_t k = 0; k < s.nf; ++k) {
       const std::size_t i = s.nb + k;
@@ -165,6 +205,7 @@ class MpiPartition {
     auto cell = [&](const Moving& m) {
       return grid.linear(grid.coords([&](int d) { return m.x[d]; }));
     };
+    if (rebalance) rebalance_cells(s, grid, own, cell);
     auto arrived = migrate<Moving>(comm_, *dec_, own, cell, &migration_);
     const auto halo = exchange_halo<Moving>(comm_, *dec_, arrived, cell, &halo_);
     arrived.insert(arrived.end(), halo.begin(), halo.end());
@@ -210,14 +251,26 @@ class MpiPartition {
     own_cells(s.boundary_cells, s.boundary_bins, 0, false);
     own_cells(s.fluid_cells, s.fluid_bins, s.nb, true);
     sorted_ = true;
-    build_refresh_plan(s, grid);
+    plan_.build(comm_, s, destinations_, global_count_, owned_);
+    // this rank's work, from the counts of its cells and their stencils (all held here)
+    auto count = [](const auto& bins) {
+      return [&bins](std::size_t k) { return bins.end(k) - bins.begin(k); };
+    };
+    std::vector<std::size_t> cells = s.fluid_cells;
+    cells.insert(cells.end(), s.boundary_cells.begin(), s.boundary_cells.end());
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    double work = 0;
+    for (const std::size_t c : cells)
+      work += cell_work(grid, c, count(s.fluid_bins), count(s.boundary_bins));
+    work_per_rank_ = comm_.all_gather(work);
   }
 
   /// Sets every halo copy's position, velocity and density to its owner's.
   template <class Store>
   void refresh_halo(Store& s) const {
-    refresh<State>(
-        s,
+    plan_.template refresh<State>(
+        comm_,
         [&](std::size_t i) {
           State t{};
           for (int d = 0; d < D; ++d) {
@@ -240,8 +293,8 @@ class MpiPartition {
   template <class Store>
   void refresh_halo_stress(Store& s) const {
     using Tau = Stress<Store::tau_size>;
-    refresh<Tau>(
-        s,
+    plan_.template refresh<Tau>(
+        comm_,
         [&](std::size_t i) {
           Tau t{};
           for (int q = 0; q < Store::tau_size; ++q) t.tau[q] = s.tau[std::size_t(q)][i];
@@ -252,40 +305,22 @@ class MpiPartition {
         });
   }
 
-  /// The maxima the time step is computed from, over every rank (exact), and the pair count
-  /// summed; the smallest pair distance stays this rank's, for its own monitor check.
-  void reduce_limits(sph::detail::FluidPassResult<S>& r, S& c_max) const {
-    r.amax2 = comm_.max(r.amax2);
-    r.mu_max = comm_.max(r.mu_max);
-    r.vmax2 = comm_.max(r.vmax2);
-    c_max = comm_.max(c_max);
+  /// The maxima the time step is computed from, over every rank (exact, one reduction), and
+  /// the pair count summed. The smallest pair distance in r stays this rank's, for its own
+  /// monitor check; the run's smallest is returned (for SolverCounters::closest_approach).
+  S reduce_limits(sph::detail::FluidPassResult<S>& r, S& c_max) const {
+    const auto largest = comm_.max(std::array<S, 5>{r.amax2, r.mu_max, r.vmax2, c_max, -r.r2_min});
+    r.amax2 = largest[0];
+    r.mu_max = largest[1];
+    r.vmax2 = largest[2];
+    c_max = largest[3];
     r.pairs = comm_.sum(r.pairs);
+    return -largest[4];
   }
 
   /// One verdict for all ranks: the diagnosis of the lowest rank whose monitor fired, or none.
   std::optional<Diagnosis> agree(std::optional<Diagnosis> mine) const {
-    const int first = comm_.min(mine ? comm_.rank() : comm_.size());
-    if (first == comm_.size()) return std::nullopt;
-    Diagnosis out = mine.value_or(Diagnosis{});
-    struct Fixed {
-      double time, value;
-      long step;
-      int check;
-      std::uint32_t particle, quantity_length;
-    } fixed{out.time,       out.value,    out.step,
-            int(out.check), out.particle, std::uint32_t(out.quantity.size())};
-    sph::distributed::detail::check_mpi(
-        MPI_Bcast(&fixed, int(sizeof(Fixed)), MPI_BYTE, first, comm_.get()), "MPI_Bcast");
-    out.quantity.resize(fixed.quantity_length);
-    sph::distributed::detail::check_mpi(
-        MPI_Bcast(out.quantity.data(), int(fixed.quantity_length), MPI_CHAR, first, comm_.get()),
-        "MPI_Bcast");
-    out.time = fixed.time;
-    out.value = fixed.value;
-    out.step = fixed.step;
-    out.check = FailureCheck(fixed.check);
-    out.particle = fixed.particle;
-    return out;
+    return agree_on_failure(comm_, std::move(mine));
   }
 
  private:
@@ -304,6 +339,59 @@ class MpiPartition {
     S tau[N];
   };
 
+  /// A boundary particle on the move at a re-balance.
+  struct Wall {
+    std::uint32_t id;
+    S x[D], rho;
+  };
+
+  /// Cuts the cells again from every rank's own particles (fluid: own, at their current
+  /// positions) and moves the boundary particles to their new owners and halos; the fluid
+  /// follows in redistribute. The boundary group is rebuilt in construction order and sorted by
+  /// cell, as one process holds it.
+  template <class Store, class Cell>
+  void rebalance_cells(Store& s, const CellGrid<S, D>& grid, const std::vector<Moving>& own_fluid,
+                       Cell&& cell) {
+    std::vector<Wall> walls;
+    for (std::size_t i = 0; i < s.nb; ++i) {
+      if (!owned_[i]) continue;
+      Wall w{};
+      w.id = s.id[i];
+      for (int d = 0; d < D; ++d) w.x[d] = s.x[std::size_t(d)][i];
+      w.rho = s.rho[i];
+      walls.push_back(w);
+    }
+    auto wall_cell = [&](const Wall& w) {
+      return grid.linear(grid.coords([&](int d) { return w.x[d]; }));
+    };
+    std::vector<std::uint32_t> fluid(grid.cell_count(), 0), boundary(grid.cell_count(), 0);
+    for (const auto& m : own_fluid) ++fluid[cell(m)];
+    for (const auto& w : walls) ++boundary[wall_cell(w)];
+    comm_.sum_in_place(fluid);
+    comm_.sum_in_place(boundary);
+    dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
+    for (std::size_t c = 0; c < grid.cell_count(); ++c)
+      destinations_[c] = dec_->halo_destinations(c);
+    auto arrived = migrate<Wall>(comm_, *dec_, walls, wall_cell);
+    const auto halo = exchange_halo<Wall>(comm_, *dec_, arrived, wall_cell);
+    arrived.insert(arrived.end(), halo.begin(), halo.end());
+    std::sort(arrived.begin(), arrived.end(),
+              [](const Wall& a, const Wall& b) { return a.id < b.id; });
+    resize(s, arrived.size());
+    for (std::size_t i = 0; i < arrived.size(); ++i) {
+      for (int d = 0; d < D; ++d) {
+        s.x[std::size_t(d)][i] = arrived[i].x[d];
+        s.v[std::size_t(d)][i] = S(0);
+      }
+      s.rho[i] = arrived[i].rho;
+      s.id[i] = arrived[i].id;
+    }
+    s.nb = arrived.size();
+    s.nf = 0;
+    s.sort_boundary(grid);
+    ++rebalances_;
+  }
+
   template <class Store>
   static void resize(Store& s, std::size_t n) {
     for (int d = 0; d < D; ++d) {
@@ -321,67 +409,18 @@ class MpiPartition {
     }
   }
 
-  /// The plan: for each other rank, the local indices of the own particles its halo holds (by
-  /// cell, boundary then fluid), and where each copy it sends lands here.
-  template <class Store>
-  void build_refresh_plan(const Store& s, const CellGrid<S, D>&) {
-    const int ranks = comm_.size();
-    std::vector<std::vector<std::uint32_t>> to(static_cast<std::size_t>(ranks));
-    auto add = [&](const std::vector<std::size_t>& cells, const auto& bins, std::size_t offset) {
-      for (const std::size_t c : cells) {
-        for (const int q : destinations_[c]) {
-          for (std::size_t k = bins.begin(c); k < bins.end(c); ++k) {
-            to[std::size_t(q)].push_back(std::uint32_t(offset + k));
-          }
-        }
-      }
-    };
-    add(s.boundary_cells, s.boundary_bins, 0);
-    add(s.fluid_cells, s.fluid_bins, s.nb);
-    send_index_.clear();
-    send_offsets_.assign(std::size_t(ranks) + 1, 0);
-    std::vector<std::uint32_t> ids;
-    for (int q = 0; q < ranks; ++q) {
-      for (const auto i : to[std::size_t(q)]) {
-        send_index_.push_back(i);
-        ids.push_back(s.id[i]);
-      }
-      send_offsets_[std::size_t(q) + 1] = send_index_.size();
-    }
-    const auto arrived = comm_.exchange<std::uint32_t>(ids, send_offsets_);
-    // where each id is here
-    local_of_id_.assign(global_count_, UINT32_MAX);
-    for (std::size_t i = 0; i < s.nb + s.nf; ++i) local_of_id_[s.id[i]] = std::uint32_t(i);
-    recv_index_.resize(arrived.size());
-    for (std::size_t k = 0; k < arrived.size(); ++k) {
-      const std::uint32_t i = local_of_id_[arrived[k]];
-      require(i != UINT32_MAX && !owned_[i], "halo particle id", arrived[k],
-              "must be a halo copy on rank " + std::to_string(comm_.rank()) +
-                  " (the ranks disagree on the halo)");
-      recv_index_[k] = i;
-    }
-  }
-
-  template <class T, class Pack, class Unpack>
-  void refresh(const auto&, Pack&& pack, Unpack&& unpack) const {
-    std::vector<T> out(send_index_.size());
-    for (std::size_t k = 0; k < send_index_.size(); ++k) out[k] = pack(send_index_[k]);
-    const auto in = comm_.exchange<T>(out, send_offsets_);
-    for (std::size_t k = 0; k < in.size(); ++k) unpack(recv_index_[k], in[k]);
-  }
-
   Communicator comm_;
+  RebalanceSettings settings_;
+  std::vector<double> work_per_rank_;
+  long rebalances_ = 0;
   std::optional<CurveDecomposition<S, D>> dec_;
   std::vector<std::vector<int>> destinations_;  ///< the ranks whose halo holds each cell
   std::vector<std::uint32_t> ids_;              ///< construction ids of the share
   std::size_t global_count_ = 0;
   bool sorted_ = false;
-  std::vector<char> owned_;                ///< per local particle: 1 for own, 0 for a halo copy
-  std::vector<std::uint64_t> key_;         ///< per local fluid particle: its place in the last sort
-  std::vector<std::uint32_t> send_index_;  ///< own particles to send, grouped by rank
-  std::vector<std::size_t> send_offsets_;  ///< ranks + 1 offsets into send_index_
-  std::vector<std::uint32_t> recv_index_;  ///< where each received copy goes
-  std::vector<std::uint32_t> local_of_id_;
+  std::vector<char> owned_;         ///< per local particle: 1 for own, 0 for a halo copy
+  std::vector<std::uint64_t> key_;  ///< per local fluid particle: its place in the last sort
+  HaloPlan plan_;                   ///< where the halo copies go, for this step
   ExchangeVolume migration_, halo_;
 };
 

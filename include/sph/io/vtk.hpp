@@ -96,6 +96,30 @@ inline void write_vtu(const std::filesystem::path& path, const std::vector<float
   detail::commit_file(out, tmp, path, "VTK file");
 }
 
+/// Writes the index of a snapshot in pieces (one .vtu per rank of a distributed run, written
+/// by write_vtu with the same fields): a VTK XML PUnstructuredGrid (.pvtu) naming the pieces,
+/// relative to its own folder, and the fields (name, components) every piece holds. Written
+/// through path.tmp as write_vtu is; throws std::runtime_error naming path on failure.
+inline void write_pvtu(const std::filesystem::path& path, const std::vector<std::string>& pieces,
+                       const std::vector<std::pair<std::string, int>>& fields) {
+  const std::filesystem::path tmp = detail::temporary_for(path);
+  std::ofstream out(tmp);
+  if (!out) throw std::runtime_error("sph: cannot write VTK file " + path.string());
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" "
+         "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+         "  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData>\n";
+  for (const auto& [name, components] : fields) {
+    out << "      <PDataArray type=\"Float32\" Name=\"" << name << "\" NumberOfComponents=\""
+        << components << "\"/>\n";
+  }
+  out << "    </PPointData>\n    <PPoints>\n"
+         "      <PDataArray type=\"Float32\" Name=\"Points\" NumberOfComponents=\"3\"/>\n"
+         "    </PPoints>\n";
+  for (const auto& piece : pieces) out << "    <Piece Source=\"" << piece << "\"/>\n";
+  out << "  </PUnstructuredGrid>\n</VTKFile>\n";
+  detail::commit_file(out, tmp, path, "VTK file");
+}
+
 /// Keeps a .pvd collection up to date: every add() rewrites the index, so a run stopped at any
 /// point leaves a collection of the snapshots written so far.
 class PvdWriter {

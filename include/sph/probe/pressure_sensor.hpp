@@ -27,7 +27,7 @@ struct WallPressureSettings {
 ///   h),
 ///
 /// over the fluid particles only (the wall particles' pressures are not part of the fluid's).
-/// 0 where x is dry: a kernel sum below min_kernel_sum.
+/// 0 where x is dry: a kernel sum below min_kernel_sum. Collective in a distributed run.
 template <class Solver>
 double wall_pressure(const Solver& s, const Vec<double, Solver::dimension>& position,
                      const Vec<double, Solver::dimension>& normal,
@@ -36,12 +36,22 @@ double wall_pressure(const Solver& s, const Vec<double, Solver::dimension>& posi
   detail::require(std::abs(normal.norm() - 1) < 1e-6, "sensor normal length", normal.norm(),
                   "must be 1 (a unit vector into the fluid)");
   detail::require_in_range("sensor offset_h", settings.offset_h, 0.0, 3.0);
+  detail::require_in_range("min_kernel_sum", settings.min_kernel_sum, 0.0, 1.0);
   const double off = settings.offset_h * double(s.parameters().h);
   Vec<double, D> x;
   for (int d = 0; d < D; ++d) x[d] = position[d] + off * normal[d];
-  const auto p = shepard_interpolation(
-      s, x, [&](std::size_t j) { return s.pressure(j); }, settings.min_kernel_sum);
-  return p ? *p : 0.0;
+  // The numerator and the kernel sum of shepard_interpolation, read by the rank that holds the
+  // point's neighbourhood (in a distributed run; the others add exact zeros).
+  double sums[2] = {0.0, 0.0};
+  if (s.partition().holds_point(x)) {
+    detail::for_each_fluid_weight(s, x, [&](std::size_t j, double w) {
+      sums[0] += w * double(s.pressure(j));
+      sums[1] += w;
+    });
+  }
+  s.partition().sum_over_ranks(sums);
+  if (sums[1] < settings.min_kernel_sum || sums[1] == 0) return 0.0;
+  return sums[0] / sums[1];
 }
 
 }  // namespace sph

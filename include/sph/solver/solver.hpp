@@ -91,6 +91,7 @@ requires(D == 2 || D == 3) class Solver {
   /// One share of a run over several processes (PartitionT::distributed): the particles here
   /// are this rank's own and a halo of copies of the other ranks' within reach.
   static constexpr bool distributed = PartitionT::distributed;
+  using partition_type = PartitionT;  ///< Which particles this process computes.
 
   /// Validates params and init (throws sph::invalid_argument naming the parameter), stores the
   /// particles (boundary first, then fluid) and sorts them by cell. A distributed solver is
@@ -169,8 +170,9 @@ requires(D == 2 || D == 3) class Solver {
       plane_.mirror_stress(s_);
     }
     auto found = detail::fluid_pass(c_, s_, grid_, radius_, mass_, p_.h, p_.gravity);
-    if constexpr (distributed) part_.reduce_limits(found, limits_.c_max);
-    record(found);
+    S closest_r2 = found.r2_min;
+    if constexpr (distributed) closest_r2 = part_.reduce_limits(found, limits_.c_max);
+    record(found, closest_r2);
     if constexpr (BoundaryT::evolves_density) detail::boundary_pass(c_, s_, grid_, radius_, mass_);
   }
 
@@ -424,12 +426,13 @@ requires(D == 2 || D == 3) class Solver {
     }
   }
 
-  /// Keeps what the fluid pass found for the time step and the monitor.
-  void record(const detail::FluidPassResult<S>& r) {
+  /// Keeps what the fluid pass found for the time step and the monitor; closest_r2: the
+  /// smallest pair distance^2 of the whole run (in a distributed run, over every rank).
+  void record(const detail::FluidPassResult<S>& r, S closest_r2) {
     limits_.record(r, p_.h, c_.eos.sound_speed(p_.rho0), skin_);
     closest_r2_ = r.r2_min;
     closest_particle_ = r.closest;
-    const double closest_fraction = std::sqrt(double(r.r2_min)) / double(p_.dx);
+    const double closest_fraction = std::sqrt(double(closest_r2)) / double(p_.dx);
     if (closest_fraction < counters_.closest_approach) {
       counters_.closest_approach = closest_fraction;
       counters_.closest_approach_time = time_;

@@ -1,0 +1,121 @@
+// The distributed layer's decomposition on the MARIN dam-break particle set (the full tank, at
+// rest, as sph-dambreak builds it): how much each rank would own and receive as halo, for 2 to
+// 256 ranks at dx = 0.04, 0.03 and 0.02 m, and the time to compute a decomposition (the
+// computing part of a re-balance: cell counts, work, Hilbert keys, cuts). No MPI needed: the
+// volumes follow from the decomposition alone (docs/scaling.md turns them into a projection).
+//
+//   build/bench/bench_decomposition
+//   build/bench/bench_decomposition --benchmark_filter='dx_mm:20'
+//
+// Counters (per rank; "max" is the largest rank, the one the others wait for):
+//   particles            particles in the scene, fluid and boundary
+//   own_max, own_mean    particles a rank owns
+//   halo_max, halo_mean  copies a rank receives (fluid and boundary in the stencils of its cells)
+//   halo_fluid_max       the fluid among them (what a redistribution sends)
+//   neighbours_max       ranks a rank receives from
+//   bytes_per_step_max   bytes a rank receives in one symplectic step in float: 3 refreshes of
+//                        28 bytes per copy (x, v, rho), 40 bytes per fluid copy at the
+//                        redistribution, 4 bytes per copy for the refresh plan (migration itself,
+//                        a few particles a step, not counted)
+//   imbalance            largest work over the mean
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <sph/distributed/decomposition.hpp>
+#include <sph/sph.hpp>
+#include <vector>
+
+// The scene builder of the example and its MARIN scene file (examples/dambreak/marin.toml).
+#include "../examples/dambreak/setup.hpp"
+
+namespace {
+
+using S = float;
+constexpr int D = 3;
+
+struct Scene {
+  sph::InitialParticles<S, D> particles;
+  sph::CellGrid<S, D> grid;
+};
+
+/// The MARIN particles at dx and the grid a solver would sort them into (cell edge 2h + skin,
+/// h = 1.3 dx, Courant 0.2, the domain of bench_solver and sph-dambreak).
+const Scene& marin(double dx_d) {
+  static std::map<double, Scene> memo;
+  auto it = memo.find(dx_d);
+  if (it != memo.end()) return it->second;
+  static const dambreak::Scene sc = dambreak::read_scene(SPH_DAMBREAK_DIR "/marin.toml");
+  const S dx = S(dx_d), h = S(1.3) * dx;
+  const sph::Tait<S> eos(S(sc.rho0), S(sc.sound_speed()));
+  sph::Domain<S, D> domain;
+  const S margin = S(4) * h;
+  domain.lo = sph::Vec<S, D>(-margin, -margin, -margin);
+  domain.hi = sph::Vec<S, D>(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
+  const S reach = S(2) * h + sph::default_skin(h, S(0.2));
+  Scene scene{dambreak::scene_particles(sc, dx, eos, S(0), false),
+              sph::CellGrid<S, D>(domain, reach)};
+  return memo.emplace(dx_d, std::move(scene)).first->second;
+}
+
+void decomposition(benchmark::State& state) {
+  const double dx = double(state.range(0)) / 1000;
+  const int ranks = int(state.range(1));
+  const Scene& scene = marin(dx);
+  const auto& grid = scene.grid;
+  std::vector<std::uint32_t> fluid(grid.cell_count()), boundary(grid.cell_count());
+  auto cell_of = [&](const sph::Vec<S, D>& x) {
+    return grid.linear(grid.coords([&](int d) { return x[d]; }));
+  };
+  std::vector<double> work;
+  for (auto _ : state) {
+    std::fill(fluid.begin(), fluid.end(), 0u);
+    std::fill(boundary.begin(), boundary.end(), 0u);
+    for (const auto& x : scene.particles.fluid) ++fluid[cell_of(x)];
+    for (const auto& x : scene.particles.boundary) ++boundary[cell_of(x)];
+    work = sph::distributed::pair_loop_work(grid, fluid, boundary);
+    const sph::distributed::CurveDecomposition<S, D> dec(grid, work, ranks);
+    benchmark::DoNotOptimize(dec.owner(0));
+  }
+  const sph::distributed::CurveDecomposition<S, D> dec(grid, work, ranks);
+  double own_max = 0, own_sum = 0, halo_max = 0, halo_sum = 0, halo_fluid_max = 0;
+  double neighbours_max = 0, bytes_max = 0;
+  for (int r = 0; r < ranks; ++r) {
+    double own = 0, halo = 0, halo_fluid = 0;
+    for (const auto c : dec.cells_of(r)) own += fluid[c] + boundary[c];
+    std::set<int> senders;
+    for (const auto c : dec.halo_cells(r)) {
+      halo += fluid[c] + boundary[c];
+      halo_fluid += fluid[c];
+      senders.insert(dec.owner(c));
+    }
+    own_max = std::max(own_max, own);
+    own_sum += own;
+    halo_max = std::max(halo_max, halo);
+    halo_sum += halo;
+    halo_fluid_max = std::max(halo_fluid_max, halo_fluid);
+    neighbours_max = std::max(neighbours_max, double(senders.size()));
+    bytes_max = std::max(bytes_max, 3 * 28 * halo + 40 * halo_fluid + 4 * halo);
+  }
+  state.counters["particles"] =
+      double(scene.particles.fluid.size() + scene.particles.boundary.size());
+  state.counters["own_max"] = own_max;
+  state.counters["own_mean"] = own_sum / ranks;
+  state.counters["halo_max"] = halo_max;
+  state.counters["halo_mean"] = halo_sum / ranks;
+  state.counters["halo_fluid_max"] = halo_fluid_max;
+  state.counters["neighbours_max"] = neighbours_max;
+  state.counters["bytes_per_step_max"] = bytes_max;
+  state.counters["imbalance"] = sph::distributed::imbalance(dec.work_per_rank(work));
+}
+
+}  // namespace
+
+BENCHMARK(decomposition)
+    ->ArgNames({"dx_mm", "ranks"})
+    ->ArgsProduct({{40, 30, 20}, {2, 4, 8, 16, 64, 256}})
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,25 @@
+// The compositions a run over MPI ranks has (built with SPH_WITH_MPI): the symplectic and
+// predictor-corrector integrators with dynamic boundary particles, any filter, viscosity and
+// kernel, no shifting (sph::distributed::MpiPartition says what is not distributed yet).
+#include <sph/distributed/partition.hpp>
+
+#include "run.hpp"
+
+namespace dambreak {
+/// This rank's share of MPI_COMM_WORLD, re-balanced as --rebalance-above says.
+template <>
+sph::distributed::MpiPartition<S, D> make_partition(const Options& o) {
+  return sph::distributed::MpiPartition<S, D>(sph::distributed::Communicator(),
+                                              {.above = o.rebalance_above});
+}
+
+RunResult run_distributed(const Options& o) {
+  using Partition = sph::distributed::MpiPartition<S, D>;
+  if (o.integrator == "predictor-corrector") {
+    return run_with_integrator<sph::PredictorCorrector, sph::DynamicBoundary<S>, Partition>(
+        o, sph::PredictorCorrector<S, D>{});
+  }
+  return run_with_integrator<sph::Symplectic, sph::DynamicBoundary<S>, Partition>(
+      o, sph::Symplectic<S, D>{});
+}
+}  // namespace dambreak

@@ -1,0 +1,85 @@
+#pragma once
+/// \file
+/// The halo refresh of a distributed run: which of a rank's own particles each other rank holds
+/// copies of, and where the copies a rank receives land in its arrays. Built once per step,
+/// after the cell sort; used by every refresh of the step (before each rate evaluation, after
+/// the SPS stress, after the step, after the density filter), each one exchange of the
+/// particles' changing state.
+#include <cstddef>
+#include <cstdint>
+#include <sph/core/error.hpp>
+#include <sph/distributed/mpi.hpp>
+#include <string>
+#include <vector>
+
+namespace sph::distributed {
+
+/// Where the halo copies of this step go, and where those received land.
+class HaloPlan {
+ public:
+  /// Builds the plan from the sorted store s. To each other rank q go the own particles of the
+  /// own cells whose halo destinations (destinations[cell]) name q, by increasing cell,
+  /// boundary before fluid; q is sent their ids once, and finds each copy by id among its own
+  /// arrays. owned[i] marks s's own particles; global_count is the run's particle count (ids
+  /// are below it). Collective.
+  template <class Store>
+  void build(const Communicator& comm, const Store& s,
+             const std::vector<std::vector<int>>& destinations, std::size_t global_count,
+             const std::vector<char>& owned) {
+    const int ranks = comm.size();
+    std::vector<std::vector<std::uint32_t>> to(static_cast<std::size_t>(ranks));
+    auto add = [&](const std::vector<std::size_t>& cells, const auto& bins, std::size_t offset) {
+      for (const std::size_t c : cells) {
+        for (const int q : destinations[c]) {
+          for (std::size_t k = bins.begin(c); k < bins.end(c); ++k) {
+            to[std::size_t(q)].push_back(std::uint32_t(offset + k));
+          }
+        }
+      }
+    };
+    add(s.boundary_cells, s.boundary_bins, 0);
+    add(s.fluid_cells, s.fluid_bins, s.nb);
+    send_index_.clear();
+    send_offsets_.assign(std::size_t(ranks) + 1, 0);
+    std::vector<std::uint32_t> ids;
+    for (int q = 0; q < ranks; ++q) {
+      for (const auto i : to[std::size_t(q)]) {
+        send_index_.push_back(i);
+        ids.push_back(s.id[i]);
+      }
+      send_offsets_[std::size_t(q) + 1] = send_index_.size();
+    }
+    const auto arrived = comm.exchange<std::uint32_t>(ids, send_offsets_);
+    local_of_id_.assign(global_count, UINT32_MAX);
+    for (std::size_t i = 0; i < s.nb + s.nf; ++i) local_of_id_[s.id[i]] = std::uint32_t(i);
+    recv_index_.resize(arrived.size());
+    for (std::size_t k = 0; k < arrived.size(); ++k) {
+      const std::uint32_t i = local_of_id_[arrived[k]];
+      require(i != UINT32_MAX && !owned[i], "halo particle id", arrived[k],
+              "must be a halo copy on rank " + std::to_string(comm.rank()) +
+                  " (the ranks disagree on the halo)");
+      recv_index_[k] = i;
+    }
+  }
+
+  /// Sends pack(i) (a trivially copyable T) of every planned own particle i, and calls
+  /// unpack(j, value) for every copy j this rank receives. Collective.
+  template <class T, class Pack, class Unpack>
+  void refresh(const Communicator& comm, Pack&& pack, Unpack&& unpack) const {
+    std::vector<T> out(send_index_.size());
+    for (std::size_t k = 0; k < send_index_.size(); ++k) out[k] = pack(send_index_[k]);
+    const auto in = comm.exchange<T>(out, send_offsets_);
+    for (std::size_t k = 0; k < in.size(); ++k) unpack(recv_index_[k], in[k]);
+  }
+
+  /// Copies this rank receives per refresh.
+  std::size_t received() const { return recv_index_.size(); }
+
+ private:
+  std::vector<std::uint32_t> send_index_;   ///< own particles to send, grouped by rank
+  std::vector<std::size_t> send_offsets_;   ///< ranks + 1 offsets into send_index_
+  std::vector<std::uint32_t> recv_index_;   ///< where each received copy goes
+  std::vector<std::uint32_t> local_of_id_;  ///< local index of each id held here
+};
+
+}  // namespace sph::distributed
