@@ -135,27 +135,28 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
   CHECK(comm.sum(compared) == whole.size());
 }
 
+/// float, symplectic, artificial viscosity, delta-SPH, XSPH: the composition of two cases.
+using FloatDeltaXsph = Pair<float, sph::ArtificialViscosity<float>, sph::DeltaSph<float>,
+                            sph::Symplectic<float, 3>, sph::Xsph<float>>;
+FloatDeltaXsph::Whole::ComponentsType float_symplectic_delta_xsph(
+    const sph_test::Numbers<float>& n) {
+  using S = float;
+  return {sph::WendlandC2<S, 3>(n.h),
+          sph::Tait<S>(S(sph_test::rho0), n.c0),
+          sph_test::artificial(n),
+          sph::DeltaSph<S>(
+              {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
+          sph::Symplectic<S, 3>(),
+          sph::DynamicBoundary<S>(S(sph_test::rho0)),
+          sph::Xsph<S>(S(0.5))};
+}
+
 }  // namespace
 
 TEST_CASE(
     "distributed solver: bit for bit one process (float, symplectic, artificial, delta-SPH, "
     "XSPH)") {
-  using S = float;
-  using P =
-      Pair<S, sph::ArtificialViscosity<S>, sph::DeltaSph<S>, sph::Symplectic<S, 3>, sph::Xsph<S>>;
-  check_steps_bitwise<P>(
-      [](const sph_test::Numbers<S>& n) {
-        return typename P::Whole::ComponentsType{
-            sph::WendlandC2<S, 3>(n.h),
-            sph::Tait<S>(S(sph_test::rho0), n.c0),
-            sph_test::artificial(n),
-            sph::DeltaSph<S>(
-                {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
-            sph::Symplectic<S, 3>(),
-            sph::DynamicBoundary<S>(S(sph_test::rho0)),
-            sph::Xsph<S>(S(0.5))};
-      },
-      80, false);
+  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 80, false);
 }
 
 TEST_CASE(
@@ -195,20 +196,5 @@ TEST_CASE("distributed solver: bit for bit one process with a symmetry plane (fl
 }
 
 TEST_CASE("distributed solver: bit for bit one process while re-balancing at every step") {
-  using S = float;
-  using P =
-      Pair<S, sph::ArtificialViscosity<S>, sph::DeltaSph<S>, sph::Symplectic<S, 3>, sph::Xsph<S>>;
-  check_steps_bitwise<P>(
-      [](const sph_test::Numbers<S>& n) {
-        return typename P::Whole::ComponentsType{
-            sph::WendlandC2<S, 3>(n.h),
-            sph::Tait<S>(S(sph_test::rho0), n.c0),
-            sph_test::artificial(n),
-            sph::DeltaSph<S>(
-                {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
-            sph::Symplectic<S, 3>(),
-            sph::DynamicBoundary<S>(S(sph_test::rho0)),
-            sph::Xsph<S>(S(0.5))};
-      },
-      40, true, {.above = 1.0});
+  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 40, true, {.above = 1.0});
 }

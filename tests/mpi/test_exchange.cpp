@@ -53,6 +53,15 @@ std::vector<Record> whole_set(const sph::CellGrid<double, 3>& grid, std::size_t 
   return all;
 }
 
+/// This rank's records of the whole set dealt out round-robin by id.
+std::vector<Record> dealt_out(const dist::Communicator& comm, const std::vector<Record>& all) {
+  std::vector<Record> local;
+  for (const auto& r : all) {
+    if (int(r.id % std::uint32_t(comm.size())) == comm.rank()) local.push_back(r);
+  }
+  return local;
+}
+
 std::size_t cell_of(const sph::CellGrid<double, 3>& grid, const Record& r) {
   return grid.linear(grid.coords([&](int d) { return r.x[d]; }));
 }
@@ -84,11 +93,7 @@ TEST_CASE("migration: every particle on its cell's owner, none lost or doubled, 
   const auto grid = test_grid();
   const std::size_t n = 4000;
   const auto all = whole_set(grid, n);
-  // dealt out round-robin at first: nothing is where it belongs
-  std::vector<Record> local;
-  for (const auto& r : all) {
-    if (int(r.id % std::uint32_t(comm.size())) == comm.rank()) local.push_back(r);
-  }
+  auto local = dealt_out(comm, all);  // nothing is where it belongs
   std::mt19937 rng(99 + unsigned(comm.rank()));
   std::normal_distribution<double> step(0.0, 0.4);
   const auto& dom = grid.domain();
@@ -133,10 +138,7 @@ TEST_CASE(
   const auto grid = test_grid();
   const std::size_t n = 3000;
   const auto all = whole_set(grid, n);
-  std::vector<Record> local;
-  for (const auto& r : all) {
-    if (int(r.id % std::uint32_t(comm.size())) == comm.rank()) local.push_back(r);
-  }
+  const auto local = dealt_out(comm, all);
   const auto work = work_of(comm, grid, local);
   const dist::CurveDecomposition<double, 3> dec(grid, work, comm.size());
   auto cell = [&](const Record& r) { return cell_of(grid, r); };
