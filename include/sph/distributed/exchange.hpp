@@ -60,9 +60,34 @@ std::vector<T> migrate(const Communicator& comm, const CurveDecomposition<S, D>&
   return comm.exchange<T>(grouped, offsets);
 }
 
+/// CurveDecomposition::halo_destinations of every cell: the table exchange_halo sends by (a
+/// solver keeps it from one re-balance to the next).
+template <std::floating_point S, int D>
+std::vector<std::vector<int>> halo_destination_table(
+    const CurveDecomposition<S, D>& decomposition) {
+  std::vector<std::vector<int>> table(decomposition.grid().cell_count());
+  for (std::size_t c = 0; c < table.size(); ++c) table[c] = decomposition.halo_destinations(c);
+  return table;
+}
+
 /// Sends a copy of each owned record to every other rank whose halo holds its cell
-/// (CurveDecomposition::halo_destinations) and returns the copies this rank receives: every
-/// particle of the cells of decomposition.halo_cells(rank), by sender. Collective.
+/// (destinations[cell], from halo_destination_table) and returns the copies this rank
+/// receives: every particle of the cells of its halo, by sender. Collective.
+template <class T, class CellOf>
+std::vector<T> exchange_halo(const Communicator& comm,
+                             const std::vector<std::vector<int>>& destinations,
+                             std::span<const T> owned, CellOf&& cell_of,
+                             ExchangeVolume* volume = nullptr) {
+  auto to = [&](const T& r, auto&& emit) {
+    for (const int q : destinations[cell_of(r)]) emit(q);
+  };
+  std::vector<std::size_t> offsets;
+  const auto grouped = detail::group_by_destination<T>(owned, comm.size(), to, offsets);
+  if (volume) *volume = detail::volume_sent(offsets, comm.rank(), sizeof(T));
+  return comm.exchange<T>(grouped, offsets);
+}
+
+/// exchange_halo under a decomposition (its destination table built for this call).
 template <class T, std::floating_point S, int D, class CellOf>
 std::vector<T> exchange_halo(const Communicator& comm,
                              const CurveDecomposition<S, D>& decomposition,
@@ -70,21 +95,7 @@ std::vector<T> exchange_halo(const Communicator& comm,
                              ExchangeVolume* volume = nullptr) {
   require(decomposition.ranks() == comm.size(), "decomposition ranks", decomposition.ranks(),
           "must be the communicator's size, " + std::to_string(comm.size()));
-  // The destinations of a cell are computed once per cell, not once per particle.
-  std::vector<std::vector<int>> destinations_of(decomposition.grid().cell_count());
-  std::vector<bool> known(destinations_of.size(), false);
-  auto destinations = [&](const T& r, auto&& emit) {
-    const std::size_t c = cell_of(r);
-    if (!known[c]) {
-      destinations_of[c] = decomposition.halo_destinations(c);
-      known[c] = true;
-    }
-    for (const int q : destinations_of[c]) emit(q);
-  };
-  std::vector<std::size_t> offsets;
-  const auto grouped = detail::group_by_destination<T>(owned, comm.size(), destinations, offsets);
-  if (volume) *volume = detail::volume_sent(offsets, comm.rank(), sizeof(T));
-  return comm.exchange<T>(grouped, offsets);
+  return exchange_halo<T>(comm, halo_destination_table(decomposition), owned, cell_of, volume);
 }
 
 }  // namespace sph::distributed

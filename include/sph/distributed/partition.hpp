@@ -141,9 +141,7 @@ class MpiPartition {
     for (const auto& x : whole.boundary) ++boundary[cell_of(x)];
     for (const auto& x : whole.fluid) ++fluid[cell_of(x)];
     dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
-    destinations_.assign(grid.cell_count(), {});
-    for (std::size_t c = 0; c < grid.cell_count(); ++c)
-      destinations_[c] = dec_->halo_destinations(c);
+    destinations_ = halo_destination_table(*dec_);
     std::vector<char> present(grid.cell_count(), 0);
     for (const auto c : dec_->cells_of(comm_.rank())) present[c] = 1;
     for (const auto c : dec_->halo_cells(comm_.rank())) present[c] = 1;
@@ -207,7 +205,7 @@ class MpiPartition {
     };
     if (rebalance) rebalance_cells(s, grid, own, cell);
     auto arrived = migrate<Moving>(comm_, *dec_, own, cell, &migration_);
-    const auto halo = exchange_halo<Moving>(comm_, *dec_, arrived, cell, &halo_);
+    const auto halo = exchange_halo<Moving>(comm_, destinations_, arrived, cell, &halo_);
     arrived.insert(arrived.end(), halo.begin(), halo.end());
     std::sort(arrived.begin(), arrived.end(),
               [](const Moving& a, const Moving& b) { return a.key < b.key; });
@@ -370,10 +368,9 @@ class MpiPartition {
     comm_.sum_in_place(fluid);
     comm_.sum_in_place(boundary);
     dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
-    for (std::size_t c = 0; c < grid.cell_count(); ++c)
-      destinations_[c] = dec_->halo_destinations(c);
+    destinations_ = halo_destination_table(*dec_);
     auto arrived = migrate<Wall>(comm_, *dec_, walls, wall_cell);
-    const auto halo = exchange_halo<Wall>(comm_, *dec_, arrived, wall_cell);
+    const auto halo = exchange_halo<Wall>(comm_, destinations_, arrived, wall_cell);
     arrived.insert(arrived.end(), halo.begin(), halo.end());
     std::sort(arrived.begin(), arrived.end(),
               [](const Wall& a, const Wall& b) { return a.id < b.id; });
