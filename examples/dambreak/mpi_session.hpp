@@ -93,11 +93,6 @@ inline void require_distributable(const Options& o, bool study) {
     refuse("--exclude-max", std::to_string(o.exclude_max),
            "must be 0: removing particles is not distributed yet");
   }
-  if (o.checkpoint_every > 0) {
-    refuse("--checkpoint-every", std::to_string(o.checkpoint_every),
-           "must be 0: checkpoints are not distributed yet");
-  }
-  if (!o.resume.empty()) refuse("--resume", o.resume, "checkpoints are not distributed yet");
 }
 
 }  // namespace dambreak

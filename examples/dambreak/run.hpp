@@ -110,8 +110,9 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   long earlier_steps = 0;
   if (o.resume.empty()) {
     rec.start();
-  } else if constexpr (!Solver::distributed) {  // main.cpp refuses --resume under mpirun
-    // Everything is read and checked before any output is touched.
+  } else {
+    // Everything is read and checked before any output is touched. Under mpirun every rank
+    // reads the whole file (written on any number of ranks, or by one process).
     const std::string payload = sph::read_checkpoint_file(o.resume);
     sph::StateReader in(payload);
     in.expect_text(checkpoint_kind, "kind");
@@ -124,7 +125,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     rec.read(in);
     solver.load_state(in);
     earlier_steps = solver.counters().steps;
-    rec.reopen(o.resume);
+    if (writer) rec.reopen(o.resume);
   }
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -151,18 +152,17 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
       std::fflush(stderr);
     }
   };
+  // Under mpirun collective: rank 0 gathers the particles and writes the file.
   auto save_checkpoint = [&](const Solver& s) {
-    if constexpr (!Solver::distributed) {  // main.cpp refuses checkpoints under mpirun
-      sph::StateWriter w;
-      w.text(checkpoint_kind);
-      w.text(scene_signature(o));
-      w.text(run_settings(o));
-      when.save(w, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      rec.save(w);
-      s.save_state(w);
-      sph::write_checkpoint_file(checkpoint_path, w.bytes());
-      r.checkpoint = checkpoint_path.string();
-    }
+    sph::StateWriter w;
+    w.text(checkpoint_kind);
+    w.text(scene_signature(o));
+    w.text(run_settings(o));
+    when.save(w, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    rec.save(w);
+    s.save_state(w);
+    if (writer) sph::write_checkpoint_file(checkpoint_path, w.bytes());
+    r.checkpoint = checkpoint_path.string();
   };
 
   if (o.resume.empty()) observe(solver);

@@ -2,7 +2,7 @@
 # and 4 ranks, and the failure modes of a job. Open MPI refuses to start as root and more ranks
 # than cores unless told; CI runs as root on 2 cores.
 add_executable(sph_mpi_tests main.cpp test_exchange.cpp test_distributed_rates.cpp
-  test_distributed_solver.cpp)
+  test_distributed_solver.cpp test_distributed_checkpoint.cpp)
 target_include_directories(sph_mpi_tests PRIVATE ${DOCTEST_INCLUDE_DIR})
 target_link_libraries(sph_mpi_tests PRIVATE sph::mpi sph_project_flags)
 

@@ -6,7 +6,10 @@
 - the snapshot's pieces (particles_*.pvtu, one .vtu per rank) read back with VTK hold every
   particle once, with the one-rank snapshot's densities;
 - case 1 (predictor-corrector) and case 12 (MLS + laminar+SPS) on 3 ranks, shorter, the same;
-- a bad option, and what is not distributed yet (case 13's shifting, checkpoints), are refused
+- case 9 stopped halfway on 2 ranks (by --max-steps, with --checkpoint-every) and resumed on 3
+  writes gauges.csv and pressure.csv byte for byte as the straight run on one rank; so does a
+  4-rank checkpoint resumed by one process;
+- a bad option, and what is not distributed yet (case 13's shifting, Verlet), are refused
   with one message and exit status 2.
 Usage: dambreak_ranks.py MPIEXEC SPH_DAMBREAK"""
 import json
@@ -83,12 +86,35 @@ with tempfile.TemporaryDirectory() as tmp:
         if n1 != n4 or rho1 != rho4:
             failures.append(f"case9: the 4-rank snapshot holds {n4} particles (1 rank: {n1}) "
                             "or other densities")
+    if base is not None:
+        # stop halfway on 2 ranks, resume on 3; stop on 4 ranks, resume on 1
+        steps = json.load(open(os.path.join(base, "run.json")))["steps"]
+        for first, then in ((2, 3), (4, 1)):
+            out = os.path.join(tmp, f"case9-ckpt-{first}-{then}")
+            p = run(first, out, "--case", "9", "--dx", "0.06", "--half", "--t-end", "0.5",
+                    "--max-steps", str(steps // 2), "--checkpoint-every", "0.1")
+            if p is None or p.returncode != 0:
+                failures.append(f"case9 stopped on {first} ranks: {p and p.stderr}")
+                continue
+            p = run(then, out, "--resume", os.path.join(out, "checkpoint.sphc"),
+                    "--max-steps", "100000000")
+            if p is None or p.returncode != 0:
+                failures.append(f"case9 resumed on {then} ranks: {p and p.stderr}")
+                continue
+            for name in ("gauges.csv", "pressure.csv"):
+                if read(os.path.join(base, name)) != read(os.path.join(out, name)):
+                    failures.append(f"case9 stopped on {first} ranks and resumed on {then}: {name} "
+                                    "differs from the straight run on 1 rank")
+            info = json.load(open(os.path.join(out, "run.json")))
+            if info["steps"] != steps or info["ranks"] != then:
+                failures.append(f"case9 resumed on {then} ranks: {info['steps']} steps "
+                                f"(straight: {steps}), ranks {info['ranks']}")
     same_outputs("case1", [3], "--case", "1", "--dx", "0.06", "--half", "--t-end", "0.2")
     same_outputs("case12", [3], "--case", "12", "--dx", "0.06", "--half", "--t-end", "0.2")
 
     for args, text in ((["--dx", "5"], "invalid --dx '5'"),
                        (["--case", "13"], "invalid --shifting 'fickian'"),
-                       (["--checkpoint-every", "0.1"], "invalid --checkpoint-every")):
+                       (["--integrator", "verlet"], "invalid --integrator 'verlet'")):
         p = run(3, os.path.join(tmp, "refused"), *args, timeout=120)
         if p is None:
             continue

@@ -1,6 +1,8 @@
 #pragma once
-// The scene of the multi-rank solver tests: the same on every rank (a fixed seed).
+// The scene of the multi-rank solver tests, the same on every rank (a fixed seed), and the
+// compositions they run on it.
 #include <random>
+#include <sph/distributed/partition.hpp>
 #include <sph/sph.hpp>
 
 #include "../solver_test_support.hpp"
@@ -41,6 +43,55 @@ sph::InitialParticles<S, 3> perturbed_tank(const sph_test::Numbers<S>& n, const 
     }
   }
   return init;
+}
+
+/// A solver type over the whole set, and the same composition as one rank's share.
+template <class S, class Visc, class Dens, class Integ, class Transport>
+struct Pair {
+  using Whole = sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
+                            sph::DynamicBoundary<S>, Transport>;
+  using Share = sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
+                            sph::DynamicBoundary<S>, Transport, sph::NoShifting,
+                            sph::distributed::MpiPartition<S, 3>>;
+};
+
+/// The tests' resolution: dx = 2 cm, h = 1.3 dx.
+template <class S>
+sph_test::Numbers<S> coarse() {
+  sph_test::Numbers<S> n;
+  n.dx = S(0.02);
+  n.h = S(1.3) * n.dx;
+  return n;
+}
+
+/// float, symplectic, artificial viscosity, delta-SPH, XSPH: the composition of two cases.
+using FloatDeltaXsph = Pair<float, sph::ArtificialViscosity<float>, sph::DeltaSph<float>,
+                            sph::Symplectic<float, 3>, sph::Xsph<float>>;
+inline FloatDeltaXsph::Whole::ComponentsType float_symplectic_delta_xsph(
+    const sph_test::Numbers<float>& n) {
+  using S = float;
+  return {sph::WendlandC2<S, 3>(n.h),
+          sph::Tait<S>(S(sph_test::rho0), n.c0),
+          sph_test::artificial(n),
+          sph::DeltaSph<S>(
+              {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
+          sph::Symplectic<S, 3>(),
+          sph::DynamicBoundary<S>(S(sph_test::rho0)),
+          sph::Xsph<S>(S(0.5))};
+}
+
+/// double, predictor-corrector, laminar + SPS, MLS every 10 steps.
+using DoublePcSpsMls = Pair<double, sph::LaminarSpsViscosity<double>, sph::MlsFilter,
+                            sph::PredictorCorrector<double, 3>, sph::NoXsph>;
+inline DoublePcSpsMls::Whole::ComponentsType double_pc_sps_mls(const sph_test::Numbers<double>& n) {
+  using S = double;
+  return {sph::WendlandC2<S, 3>(n.h),
+          sph::Tait<S>(S(sph_test::rho0), n.c0),
+          sph::LaminarSpsViscosity<S>({.nu0 = 1e-6, .h = n.h, .dl = n.dx}),
+          sph::MlsFilter(10),
+          sph::PredictorCorrector<S, 3>(),
+          sph::DynamicBoundary<S>(S(sph_test::rho0)),
+          sph::NoXsph{}};
 }
 
 }  // namespace sph_mpi_test

@@ -18,25 +18,11 @@
 namespace {
 
 namespace dist = sph::distributed;
+using sph_mpi_test::coarse;
+using sph_mpi_test::float_symplectic_delta_xsph;
+using sph_mpi_test::FloatDeltaXsph;
+using sph_mpi_test::Pair;
 using sph_test::Vec;
-
-/// A solver type over the whole set, and the same composition as one rank's share.
-template <class S, class Visc, class Dens, class Integ, class Transport>
-struct Pair {
-  using Whole = sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
-                            sph::DynamicBoundary<S>, Transport>;
-  using Share =
-      sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
-                  sph::DynamicBoundary<S>, Transport, sph::NoShifting, dist::MpiPartition<S, 3>>;
-};
-
-template <class S>
-sph_test::Numbers<S> coarse() {
-  sph_test::Numbers<S> n;
-  n.dx = S(0.02);
-  n.h = S(1.3) * n.dx;
-  return n;
-}
 
 /// Steps both for `steps` steps; half: model the half y < 0.12 m with a symmetry plane;
 /// rebalance: when the share cuts its cells again.
@@ -135,22 +121,6 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
   CHECK(comm.sum(compared) == whole.size());
 }
 
-/// float, symplectic, artificial viscosity, delta-SPH, XSPH: the composition of two cases.
-using FloatDeltaXsph = Pair<float, sph::ArtificialViscosity<float>, sph::DeltaSph<float>,
-                            sph::Symplectic<float, 3>, sph::Xsph<float>>;
-FloatDeltaXsph::Whole::ComponentsType float_symplectic_delta_xsph(
-    const sph_test::Numbers<float>& n) {
-  using S = float;
-  return {sph::WendlandC2<S, 3>(n.h),
-          sph::Tait<S>(S(sph_test::rho0), n.c0),
-          sph_test::artificial(n),
-          sph::DeltaSph<S>(
-              {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
-          sph::Symplectic<S, 3>(),
-          sph::DynamicBoundary<S>(S(sph_test::rho0)),
-          sph::Xsph<S>(S(0.5))};
-}
-
 }  // namespace
 
 TEST_CASE(
@@ -161,21 +131,7 @@ TEST_CASE(
 
 TEST_CASE(
     "distributed solver: bit for bit one process (double, predictor-corrector, laminar+SPS, MLS)") {
-  using S = double;
-  using P = Pair<S, sph::LaminarSpsViscosity<S>, sph::MlsFilter, sph::PredictorCorrector<S, 3>,
-                 sph::NoXsph>;
-  check_steps_bitwise<P>(
-      [](const sph_test::Numbers<S>& n) {
-        return typename P::Whole::ComponentsType{
-            sph::WendlandC2<S, 3>(n.h),
-            sph::Tait<S>(S(sph_test::rho0), n.c0),
-            sph::LaminarSpsViscosity<S>({.nu0 = 1e-6, .h = n.h, .dl = n.dx}),
-            sph::MlsFilter(10),
-            sph::PredictorCorrector<S, 3>(),
-            sph::DynamicBoundary<S>(S(sph_test::rho0)),
-            sph::NoXsph{}};
-      },
-      40, false);
+  check_steps_bitwise<sph_mpi_test::DoublePcSpsMls>(sph_mpi_test::double_pc_sps_mls, 40, false);
 }
 
 TEST_CASE("distributed solver: bit for bit one process with a symmetry plane (float, symplectic)") {

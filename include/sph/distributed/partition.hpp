@@ -21,6 +21,7 @@
 #include <optional>
 #include <span>
 #include <sph/core/error.hpp>
+#include <sph/distributed/checkpoint.hpp>
 #include <sph/distributed/decomposition.hpp>
 #include <sph/distributed/exchange.hpp>
 #include <sph/distributed/halo_plan.hpp>
@@ -28,10 +29,12 @@
 #include <sph/distributed/verdict.hpp>
 #include <sph/integrator/predictor_corrector.hpp>
 #include <sph/integrator/symplectic.hpp>
+#include <sph/io/checkpoint.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/solver/fluid_pass.hpp>
 #include <sph/solver/monitor.hpp>
 #include <sph/solver/parameters.hpp>
+#include <sph/solver/particle_io.hpp>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -96,8 +99,10 @@ class MpiPartition {
   const CurveDecomposition<S, D>& decomposition() const { return *dec_; }
   /// True when local particle i (boundary or fluid) is this rank's own; false for a halo copy.
   bool owned(std::size_t i) const { return owned_[i] != 0; }
-  /// Particles of the whole run, boundary and fluid.
+  /// Particles of the whole run at construction, boundary and fluid.
   std::size_t global_count() const { return global_count_; }
+  /// Boundary particles of the whole run.
+  std::size_t global_boundary_count() const { return global_boundary_; }
   /// What the last redistribution sent to other ranks: migrating particles, then the halo.
   const ExchangeVolume& last_migration() const { return migration_; }
   const ExchangeVolume& last_halo() const { return halo_; }  ///< see last_migration()
@@ -112,6 +117,8 @@ class MpiPartition {
   /// Probes: the values each rank read where holds_point, summed over the ranks (exact: one
   /// rank reads each point, the others add zeros). Collective.
   void sum_over_ranks(std::span<double> values) const { comm_.sum_in_place(values); }
+  /// A count summed over the ranks (a counter of the run). Collective.
+  long sum_over_ranks(long count) const { return long(comm_.sum(std::int64_t(count))); }
 
   // ---- the calls the solver makes (Solver with PartitionT = MpiPartition) ----
 
@@ -132,42 +139,49 @@ class MpiPartition {
   /// The decomposition of whole's cells (the same on every rank: whole is) and this rank's
   /// share of whole: its own particles and its halo, in construction order.
   InitialParticles<S, D> select(const InitialParticles<S, D>& whole, const CellGrid<S, D>& grid) {
-    const std::size_t nb = whole.boundary.size(), nf = whole.fluid.size();
-    global_count_ = nb + nf;
-    auto cell_of = [&](const Vec<S, D>& x) {
-      return grid.linear(grid.coords([&](int d) { return x[d]; }));
-    };
-    std::vector<std::uint32_t> fluid(grid.cell_count(), 0), boundary(grid.cell_count(), 0);
-    for (const auto& x : whole.boundary) ++boundary[cell_of(x)];
-    for (const auto& x : whole.fluid) ++fluid[cell_of(x)];
-    dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
-    destinations_ = halo_destination_table(*dec_);
-    std::vector<char> present(grid.cell_count(), 0);
-    for (const auto c : dec_->cells_of(comm_.rank())) present[c] = 1;
-    for (const auto c : dec_->halo_cells(comm_.rank())) present[c] = 1;
+    global_boundary_ = whole.boundary.size();
+    global_count_ = whole.boundary.size() + whole.fluid.size();
+    return share(
+        whole, [](std::size_t k) { return std::uint32_t(k); }, grid);
+  }
 
-    InitialParticles<S, D> mine;
-    ids_.clear();
-    for (std::size_t k = 0; k < nb; ++k) {
-      if (!present[cell_of(whole.boundary[k])]) continue;
-      mine.boundary.push_back(whole.boundary[k]);
-      if (!whole.boundary_density.empty())
-        mine.boundary_density.push_back(whole.boundary_density[k]);
-      if (!whole.boundary_ghost_offset.empty()) {
-        mine.boundary_ghost_offset.push_back(whole.boundary_ghost_offset[k]);
-      }
-      ids_.push_back(std::uint32_t(k));
+  /// A checkpoint's particles (every rank reads the whole file), for Solver::save_state: rank 0
+  /// writes every rank's own particles, in one process's order (checkpoint.hpp). Collective.
+  template <class Store>
+  void write_particles(StateWriter& w, const Store& s, const CellGrid<S, D>& grid) const {
+    detail::write_whole_particles(w, comm_, s, owned_, key_, grid);
+  }
+  /// Reads what write_particles wrote, or a single process's checkpoint of the same run; throws
+  /// checkpoint_error naming what is refused (checkpoint.hpp).
+  template <class Store, class Domain>
+  sph::detail::ParticlesRead<Store> read_particles(StateReader& r, const Domain& dom) const {
+    return detail::read_whole_particles<Store>(r, global_boundary_,
+                                               global_count_ - global_boundary_, dom);
+  }
+  /// This rank's share of the particles read from a checkpoint (read_particles): a new
+  /// decomposition of their cells, own particles and halo in the checkpoint's order, which the
+  /// solver sorts as at construction. Throws, changing nothing, when a rank has no fluid.
+  template <class Store>
+  InitialParticles<S, D> restart(const sph::detail::ParticlesRead<Store>& read,
+                                 const CellGrid<S, D>& grid) {
+    InitialParticles<S, D> whole;
+    auto at = [&](const auto& c, std::size_t i) {
+      Vec<S, D> out;
+      for (int d = 0; d < D; ++d) out[d] = c[std::size_t(d)][i];
+      return out;
+    };
+    for (std::size_t i = 0; i < global_boundary_; ++i) {
+      whole.boundary.push_back(at(read.x, i));
+      whole.boundary_density.push_back(read.rho[i]);
     }
-    for (std::size_t k = 0; k < nf; ++k) {
-      if (!present[cell_of(whole.fluid[k])]) continue;
-      mine.fluid.push_back(whole.fluid[k]);
-      if (!whole.fluid_velocity.empty()) mine.fluid_velocity.push_back(whole.fluid_velocity[k]);
-      if (!whole.fluid_density.empty()) mine.fluid_density.push_back(whole.fluid_density[k]);
-      ids_.push_back(std::uint32_t(nb + k));
+    for (std::size_t i = global_boundary_; i < global_boundary_ + read.nf; ++i) {
+      whole.fluid.push_back(at(read.x, i));
+      whole.fluid_velocity.push_back(at(read.v, i));
+      whole.fluid_density.push_back(read.rho[i]);
     }
-    require(!mine.fluid.empty(), "fluid particles of rank " + std::to_string(comm_.rank()),
-            mine.fluid.size(),
-            "must be > 0: every rank needs fluid within reach (run on fewer ranks)");
+    auto mine = share(
+        whole, [&](std::size_t k) { return read.id[k]; }, grid);
+    sorted_ = false;
     return mine;
   }
 
@@ -389,6 +403,52 @@ class MpiPartition {
     ++rebalances_;
   }
 
+  /// The decomposition of whole's cells and this rank's share of whole, in whole's order;
+  /// id_of(k): the id of whole's particle k (boundary first, then fluid). Changes nothing when
+  /// it throws (a rank without fluid).
+  template <class IdOf>
+  InitialParticles<S, D> share(const InitialParticles<S, D>& whole, IdOf&& id_of,
+                               const CellGrid<S, D>& grid) {
+    const std::size_t nb = whole.boundary.size(), nf = whole.fluid.size();
+    auto cell_of = [&](const Vec<S, D>& x) {
+      return grid.linear(grid.coords([&](int d) { return x[d]; }));
+    };
+    std::vector<std::uint32_t> fluid(grid.cell_count(), 0), boundary(grid.cell_count(), 0);
+    for (const auto& x : whole.boundary) ++boundary[cell_of(x)];
+    for (const auto& x : whole.fluid) ++fluid[cell_of(x)];
+    CurveDecomposition<S, D> dec(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
+    std::vector<char> present(grid.cell_count(), 0);
+    for (const auto c : dec.cells_of(comm_.rank())) present[c] = 1;
+    for (const auto c : dec.halo_cells(comm_.rank())) present[c] = 1;
+
+    InitialParticles<S, D> mine;
+    std::vector<std::uint32_t> ids;
+    for (std::size_t k = 0; k < nb; ++k) {
+      if (!present[cell_of(whole.boundary[k])]) continue;
+      mine.boundary.push_back(whole.boundary[k]);
+      if (!whole.boundary_density.empty())
+        mine.boundary_density.push_back(whole.boundary_density[k]);
+      if (!whole.boundary_ghost_offset.empty()) {
+        mine.boundary_ghost_offset.push_back(whole.boundary_ghost_offset[k]);
+      }
+      ids.push_back(id_of(k));
+    }
+    for (std::size_t k = 0; k < nf; ++k) {
+      if (!present[cell_of(whole.fluid[k])]) continue;
+      mine.fluid.push_back(whole.fluid[k]);
+      if (!whole.fluid_velocity.empty()) mine.fluid_velocity.push_back(whole.fluid_velocity[k]);
+      if (!whole.fluid_density.empty()) mine.fluid_density.push_back(whole.fluid_density[k]);
+      ids.push_back(id_of(nb + k));
+    }
+    require(!mine.fluid.empty(), "fluid particles of rank " + std::to_string(comm_.rank()),
+            mine.fluid.size(),
+            "must be > 0: every rank needs fluid within reach (run on fewer ranks)");
+    destinations_ = halo_destination_table(dec);
+    dec_.emplace(std::move(dec));
+    ids_ = std::move(ids);
+    return mine;
+  }
+
   template <class Store>
   static void resize(Store& s, std::size_t n) {
     for (int d = 0; d < D; ++d) {
@@ -413,7 +473,8 @@ class MpiPartition {
   std::optional<CurveDecomposition<S, D>> dec_;
   std::vector<std::vector<int>> destinations_;  ///< the ranks whose halo holds each cell
   std::vector<std::uint32_t> ids_;              ///< construction ids of the share
-  std::size_t global_count_ = 0;
+  std::size_t global_count_ = 0;                ///< particles of the whole run at construction
+  std::size_t global_boundary_ = 0;             ///< of which boundary particles
   bool sorted_ = false;
   std::vector<char> owned_;         ///< per local particle: 1 for own, 0 for a halo copy
   std::vector<std::uint64_t> key_;  ///< per local fluid particle: its place in the last sort

@@ -50,38 +50,44 @@ struct ParticlesRead {
   }
 };
 
-/// Reads what write_particles wrote, for a store s with the same boundary particles and at
-/// least as many fluid particles as the checkpoint (fewer are left when particles were
-/// removed, never all); throws checkpoint_error naming what differs, or the first particle whose
-/// position is not finite or outside dom (along a periodic axis: more than a period outside),
-/// whose velocity is not finite or whose density is not finite and positive (no state a
-/// stable run saves), or whose boundary ids differ from s's. s is not changed.
+/// Reads what write_particles wrote: nb boundary and between 1 and max_nf fluid particles
+/// (fewer than a run started with are left when particles were removed, never all); throws
+/// checkpoint_error naming what differs, or the first particle whose position is not finite or
+/// outside dom (along a periodic axis: more than a period outside), whose velocity is not finite
+/// or whose density is not finite and positive (no state a stable run saves).
 template <class Store, class Domain>
-ParticlesRead<Store> read_particles(StateReader& r, const Store& s, const Domain& dom) {
-  const auto nb = r.value<std::uint64_t>("boundary count");
+ParticlesRead<Store> read_particle_arrays(StateReader& r, std::size_t nb, std::size_t max_nf,
+                                          const Domain& dom) {
+  const auto nb_read = r.value<std::uint64_t>("boundary count");
   const auto nf = r.value<std::uint64_t>("fluid count");
-  if (nb != s.nb || nf > s.nf) {
-    throw checkpoint_error("sph: checkpoint has " + std::to_string(nb) + " boundary and " +
-                           std::to_string(nf) + " fluid particles, this run " +
-                           std::to_string(s.nb) + " and " + std::to_string(s.nf));
+  if (nb_read != nb || nf > max_nf) {
+    throw checkpoint_error("sph: checkpoint has " + std::to_string(nb_read) + " boundary and " +
+                           std::to_string(nf) + " fluid particles, this run " + std::to_string(nb) +
+                           " and " + std::to_string(max_nf));
   }
   if (nf == 0) throw checkpoint_error("sph: checkpoint has no fluid particles (a run keeps one)");
   ParticlesRead<Store> out;
   out.nf = std::size_t(nf);
-  const std::size_t n = s.nb + out.nf;
+  const std::size_t n = nb + out.nf;
   for (std::size_t d = 0; d < out.x.size(); ++d) {
     r.values(out.x[d], n, "positions");
     r.values(out.v[d], n, "velocities");
   }
   r.values(out.rho, n, "densities");
   r.values(out.id, n, "particle ids");
-  auto refuse = [](std::size_t i, const std::string& what) {
-    throw checkpoint_error("sph: checkpoint particle " + std::to_string(i) + " has " + what +
-                           " (not a state a stable run saves)");
-  };
   if (auto bad = first_invalid_state(out.x, out.v, out.rho, 0, n, dom, true)) {
-    refuse(bad->index, bad->what);
+    throw checkpoint_error("sph: checkpoint particle " + std::to_string(bad->index) + " has " +
+                           bad->what + " (not a state a stable run saves)");
   }
+  return out;
+}
+
+/// Reads what write_particles wrote, for a store s with the same boundary particles and at
+/// least as many fluid particles as the checkpoint (read_particle_arrays says what is refused),
+/// and whose boundary ids are s's, in s's order. s is not changed.
+template <class Store, class Domain>
+ParticlesRead<Store> read_particles(StateReader& r, const Store& s, const Domain& dom) {
+  auto out = read_particle_arrays<Store>(r, s.nb, s.nf, dom);
   // The boundary never moves or reorders after construction: the same particles in the same
   // order, or per-boundary data kept outside the checkpoint (mDBC's ghost offsets) would
   // belong to other particles.

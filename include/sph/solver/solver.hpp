@@ -241,63 +241,32 @@ requires(D == 2 || D == 3) class Solver {
   /// them, which holds between steps.
   void reinitialise_density() requires DensityT::reinitialises {
     ++counters_.filter_applications;
-    counters_.mls_fallbacks +=
+    const long fallbacks =
         detail::filter_pass<D>(c_.density, c_.kernel, s_, grid_, radius_, p_.h, mass_);
+    if constexpr (distributed) {
+      counters_.mls_fallbacks += part_.sum_over_ranks(fallbacks);
+    } else {
+      counters_.mls_fallbacks += fallbacks;
+    }
   }
 
-  // ---- checkpoint ----
+  // ---- checkpoint (solver_checkpoint.hpp) ----
 
   /// Writes everything the next step depends on: positions, velocities, densities and ids of
   /// every particle (in their current order), the time, the counters, and the integrator's
   /// history. Rates, pressures, ghosts and cell lists are recomputed from these, so a solver
-  /// restored with load_state continues bit for bit as this one would.
-  void save_state(StateWriter& w) const {
-    static_assert(CheckpointableIntegrator<IntegratorT>,
-                  "the integrator must provide save_state/load_state to be checkpointed");
-    static_assert(!distributed, "a distributed solver cannot be checkpointed yet (issue 15)");
-    if (failure_) {
-      throw checkpoint_error("sph: an unstable run cannot be checkpointed: " + failure_->message());
-    }
-    w.text(signature());
-    detail::write_particles(w, s_);
-    w.values(exclusions_);
-    w.value(time_);
-    w.value(last_dt_);
-    w.value(counters_);
-    c_.integrator.save_state(w);
-  }
+  /// restored with load_state continues bit for bit as this one would. Distributed: collective;
+  /// rank 0's writer receives the state as one process writes it at this step, byte for byte
+  /// (distributed/checkpoint.hpp), the other ranks' writers nothing.
+  void save_state(StateWriter& w) const;
 
   /// Restores a state written by save_state of a solver of the same composition, parameters
   /// and boundary particles (this one constructed as that one was; the checkpoint may hold
   /// fewer fluid particles, the rest removed under MonitorSettings::max_excluded); throws
   /// checkpoint_error naming what differs. On failure this solver is left unchanged.
-  void load_state(StateReader& r) {
-    static_assert(CheckpointableIntegrator<IntegratorT>,
-                  "the integrator must provide save_state/load_state to be checkpointed");
-    static_assert(!distributed, "a distributed solver cannot be checkpointed yet (issue 15)");
-    r.expect_text(signature(), "composition and parameters");
-    const auto particles = detail::read_particles(r, s_, p_.domain);
-    // one record per fluid particle the checkpointed run removed
-    std::vector<Exclusion> exclusions;
-    r.values(exclusions, s_.nf - particles.nf, "exclusions");
-    const auto time = r.value<double>("time");
-    const auto last_dt = r.value<S>("last time step");
-    const auto counters = r.value<SolverCounters>("counters");
-    IntegratorT integrator = c_.integrator;
-    integrator.load_state(r);
-    if (!r.at_end()) throw checkpoint_error("sph: checkpoint has bytes after the solver state");
-    particles.apply(s_);
-    exclusions_ = std::move(exclusions);
-    time_ = time;
-    last_dt_ = last_dt;
-    counters_ = counters;
-    c_.integrator = std::move(integrator);
-    failure_.reset();
-    // The same stable sorts the next step would apply first: idempotent, so the step that
-    // follows sees exactly the order an uninterrupted run would.
-    s_.sort_boundary(grid_);
-    sort_fluid();
-  }
+  /// Distributed: every rank reads the whole state, written on any number of ranks or by one
+  /// process, and keeps its share of a new decomposition.
+  void load_state(StateReader& r);
 
   // ---- state ----
   /// Simulated time [s].
@@ -380,14 +349,7 @@ requires(D == 2 || D == 3) class Solver {
 
   /// What a checkpoint must match: scalar, dimension, composition, and the parameters that
   /// fix the particle set and the grid.
-  std::string signature() const {
-    std::ostringstream sig;
-    sig.precision(9);
-    sig << "sph solver: scalar " << sizeof(S) * 8 << " bit, " << D << "D, "
-        << typeid(ComponentsType).name();
-    for (S v : {p_.dx, p_.h, p_.rho0, p_.c0, p_.courant, skin_}) sig << ' ' << v;
-    return sig.str();
-  }
+  std::string signature() const;
 
   /// Replaces every boundary density by the one the boundary treatment admits (rho >= rho0 for
   /// DynamicBoundary with clamp_suction). Called before each rate evaluation, so that
@@ -482,3 +444,5 @@ requires(D == 2 || D == 3) class Solver {
 };
 
 }  // namespace sph
+
+#include <sph/solver/solver_checkpoint.hpp>

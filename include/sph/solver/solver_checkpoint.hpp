@@ -1,0 +1,109 @@
+#pragma once
+/// \file
+/// What a checkpoint holds of a Solver (solver.hpp documents the members): its signature, the
+/// particles (particle_io.hpp; in a distributed run gathered on rank 0 and shared out again on
+/// resumption, distributed/checkpoint.hpp), the removals, the time, the counters and the
+/// integrator's history.
+#include <cmath>
+#include <cstddef>
+#include <sph/io/checkpoint.hpp>
+#include <sph/solver/particle_io.hpp>
+#include <sph/solver/solver.hpp>
+#include <sstream>
+#include <string>
+#include <typeinfo>
+#include <utility>
+#include <vector>
+
+namespace sph {
+
+template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
+          ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
+          IntegratorFor<S, D> IntegratorT, BoundaryFor<D> BoundaryT, TransportCorrection TransportT,
+          ParticleShifting<D> ShiftingT, class PartitionT>
+requires(D == 2 ||
+         D == 3) std::string Solver<S, D, KernelT, EosT, ViscosityT, DensityT, IntegratorT,
+                                    BoundaryT, TransportT, ShiftingT, PartitionT>::signature()
+const {
+  std::ostringstream sig;
+  sig.precision(9);
+  sig << "sph solver: scalar " << sizeof(S) * 8 << " bit, " << D << "D, "
+      << typeid(ComponentsType).name();
+  for (S v : {p_.dx, p_.h, p_.rho0, p_.c0, p_.courant, skin_}) sig << ' ' << v;
+  return sig.str();
+}
+
+template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
+          ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
+          IntegratorFor<S, D> IntegratorT, BoundaryFor<D> BoundaryT, TransportCorrection TransportT,
+          ParticleShifting<D> ShiftingT, class PartitionT>
+requires(D == 2 ||
+         D == 3) void Solver<S, D, KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT,
+                             TransportT, ShiftingT, PartitionT>::save_state(StateWriter& w) const {
+  static_assert(CheckpointableIntegrator<IntegratorT>,
+                "the integrator must provide save_state/load_state to be checkpointed");
+  if (failure_) {
+    throw checkpoint_error("sph: an unstable run cannot be checkpointed: " + failure_->message());
+  }
+  const bool writes = part_.rank() == 0;
+  if (writes) w.text(signature());
+  if constexpr (distributed) {
+    part_.write_particles(w, s_, grid_);
+  } else {
+    detail::write_particles(w, s_);
+  }
+  if (!writes) return;
+  w.values(exclusions_);
+  w.value(time_);
+  w.value(last_dt_);
+  w.value(counters_);
+  c_.integrator.save_state(w);
+}
+
+template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
+          ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
+          IntegratorFor<S, D> IntegratorT, BoundaryFor<D> BoundaryT, TransportCorrection TransportT,
+          ParticleShifting<D> ShiftingT, class PartitionT>
+requires(D == 2 ||
+         D == 3) void Solver<S, D, KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT,
+                             TransportT, ShiftingT, PartitionT>::load_state(StateReader& r) {
+  static_assert(CheckpointableIntegrator<IntegratorT>,
+                "the integrator must provide save_state/load_state to be checkpointed");
+  r.expect_text(signature(), "composition and parameters");
+  std::size_t fluid_at_start = s_.nf;
+  const auto particles = [&] {
+    if constexpr (distributed) {
+      fluid_at_start = part_.global_count() - part_.global_boundary_count();
+      return part_.template read_particles<Store>(r, p_.domain);
+    } else {
+      return detail::read_particles(r, s_, p_.domain);
+    }
+  }();
+  // one record per fluid particle the checkpointed run removed
+  std::vector<Exclusion> exclusions;
+  r.values(exclusions, fluid_at_start - particles.nf, "exclusions");
+  const auto time = r.value<double>("time");
+  const auto last_dt = r.value<S>("last time step");
+  const auto counters = r.value<SolverCounters>("counters");
+  IntegratorT integrator = c_.integrator;
+  integrator.load_state(r);
+  if (!r.at_end()) throw checkpoint_error("sph: checkpoint has bytes after the solver state");
+  if constexpr (distributed) {
+    s_.assign(part_.restart(particles, grid_), p_.rho0, uses_ghost_nodes);
+    part_.assign_ids(s_);
+  } else {
+    particles.apply(s_);
+  }
+  exclusions_ = std::move(exclusions);
+  time_ = time;
+  last_dt_ = last_dt;
+  counters_ = counters;
+  c_.integrator = std::move(integrator);
+  failure_.reset();
+  // The same stable sorts the next step would apply first: idempotent, so the step that
+  // follows sees exactly the order an uninterrupted run would.
+  s_.sort_boundary(grid_);
+  sort_fluid();
+}
+
+}  // namespace sph
