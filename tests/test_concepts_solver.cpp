@@ -482,6 +482,45 @@ static_assert(sph::Integrator<sph::Verlet<double, 1>, FreeParticleUser>,
 static_assert(sph::Integrator<sph::Symplectic<double, 1>, FreeParticleUser>,
               "Symplectic advances a user system");
 
+// ---- MigratableIntegrator: history that moves with its particle to another process ----
+
+/// Euler keeps nothing between steps, and says so.
+template <class S, int D>
+struct EulerWithoutHistory : EulerUser<S, D> {
+  static constexpr int history_values = 0;
+};
+
+/// A leapfrog-like integrator keeping one previous density per particle, and able to move it.
+struct OneValueHistory : EulerUser<double, 1> {
+  static constexpr int history_values = 1;
+  std::vector<double> previous;
+  std::size_t history_size() const { return previous.size(); }
+  void history(std::size_t i, double* out) const { out[0] = previous[i]; }
+  void resize_history(std::size_t n) { previous.resize(n); }
+  void set_history(std::size_t i, const double* in) { previous[i] = in[0]; }
+};
+
+/// Declares a history but cannot hand it over (no history(i, out)).
+struct HistoryThatCannotMove : EulerUser<double, 1> {
+  static constexpr int history_values = 1;
+  std::size_t history_size() const { return 0; }
+  void resize_history(std::size_t) {}
+  void set_history(std::size_t, const double*) {}
+};
+
+static_assert(sph::MigratableIntegrator<EulerWithoutHistory<double, 1>, double>,
+              "an integrator without history migrates by saying history_values = 0");
+static_assert(sph::MigratableIntegrator<OneValueHistory, double>,
+              "a history with the four calls migrates");
+static_assert(!sph::MigratableIntegrator<EulerUser<double, 1>, double>,
+              "history_values is required: silence is not 'no history'");
+static_assert(!sph::MigratableIntegrator<HistoryThatCannotMove, double>,
+              "a declared history needs history(i, out)");
+static_assert(sph::MigratableIntegrator<sph::Symplectic<double, 3>, double> &&
+                  sph::MigratableIntegrator<sph::PredictorCorrector<float, 2>, float> &&
+                  sph::MigratableIntegrator<sph::Verlet<float, 3>, float>,
+              "the library's integrators migrate");
+
 // ---- the solver composes them ----
 
 using K2 = sph::WendlandC2<double, 2>;

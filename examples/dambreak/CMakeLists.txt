@@ -7,9 +7,9 @@ target_link_libraries(sph-dambreak PRIVATE sph::sph sph_project_flags sph_exampl
   tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(sph-dambreak PRIVATE
   SPH_DAMBREAK_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-# With the distributed layer, the same program runs under mpirun (run_distributed.cpp).
+# With the distributed layer, the same program runs under mpirun (run_distributed*.cpp).
 if(SPH_WITH_MPI)
-  target_sources(sph-dambreak PRIVATE run_distributed.cpp)
+  target_sources(sph-dambreak PRIVATE run_distributed.cpp run_distributed_verlet.cpp)
   target_link_libraries(sph-dambreak PRIVATE sph::mpi)
   target_compile_definitions(sph-dambreak PRIVATE SPH_DAMBREAK_MPI)
 endif()

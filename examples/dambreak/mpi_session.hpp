@@ -79,12 +79,6 @@ inline void require_distributable(const Options& o, bool study) {
   if (study) refuse("study/stability", "", "runs on one rank only");
   const std::string from_case =
       o.case_number != 0 ? "--case " + std::to_string(o.case_number) + " gives " : "";
-  if (o.integrator == "verlet") {
-    refuse("--integrator", "verlet",
-           from_case +
-               "an integrator with a history between steps, which does not migrate "
-               "between ranks yet: use symplectic or predictor-corrector");
-  }
   if (o.shifting != "none") {
     refuse("--shifting", o.shifting, from_case + "particle shifting, not distributed yet");
   }

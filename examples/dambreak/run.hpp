@@ -236,8 +236,10 @@ RunResult run_symplectic(const Options& o);
 RunResult run_symplectic_mdbc(const Options& o);
 #ifdef SPH_DAMBREAK_MPI
 /// The run over the ranks of MPI_COMM_WORLD (run_distributed.cpp, built with SPH_WITH_MPI):
-/// symplectic or predictor-corrector, dynamic boundary particles, no shifting.
+/// any integrator, dynamic boundary particles, no shifting.
 RunResult run_distributed(const Options& o);
+/// Its Verlet compositions (run_distributed_verlet.cpp).
+RunResult run_distributed_verlet(const Options& o);
 #endif
 
 /// Dispatches the run-time choice of filter, viscosity, kernel and shifting to a compile-time

@@ -1,6 +1,7 @@
-// The compositions a run over MPI ranks has (built with SPH_WITH_MPI): the symplectic and
-// predictor-corrector integrators with dynamic boundary particles, any filter, viscosity and
-// kernel, no shifting (sph::distributed::MpiPartition says what is not distributed yet).
+// The compositions a run over MPI ranks has (built with SPH_WITH_MPI): the symplectic,
+// predictor-corrector and (run_distributed_verlet.cpp) Verlet integrators with dynamic boundary
+// particles, any filter, viscosity and kernel, no shifting (sph::distributed::MpiPartition says
+// what is not distributed yet).
 #include <sph/distributed/partition.hpp>
 
 #include "run.hpp"
@@ -15,6 +16,7 @@ sph::distributed::MpiPartition<S, D> make_partition(const Options& o) {
 
 RunResult run_distributed(const Options& o) {
   using Partition = sph::distributed::MpiPartition<S, D>;
+  if (o.integrator == "verlet") return run_distributed_verlet(o);
   if (o.integrator == "predictor-corrector") {
     return run_with_integrator<sph::PredictorCorrector, sph::DynamicBoundary<S>, Partition>(
         o, sph::PredictorCorrector<S, D>{});

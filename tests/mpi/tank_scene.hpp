@@ -94,4 +94,20 @@ inline DoublePcSpsMls::Whole::ComponentsType double_pc_sps_mls(const sph_test::N
           sph::NoXsph{}};
 }
 
+/// double, Verlet (the first-order step every 40), artificial viscosity, delta-SPH.
+using DoubleVerletDelta = Pair<double, sph::ArtificialViscosity<double>, sph::DeltaSph<double>,
+                               sph::Verlet<double, 3>, sph::NoXsph>;
+inline DoubleVerletDelta::Whole::ComponentsType double_verlet_delta(
+    const sph_test::Numbers<double>& n) {
+  using S = double;
+  return {sph::WendlandC2<S, 3>(n.h),
+          sph::Tait<S>(S(sph_test::rho0), n.c0),
+          sph_test::artificial(n),
+          sph::DeltaSph<S>(
+              {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
+          sph::Verlet<S, 3>(),
+          sph::DynamicBoundary<S>(S(sph_test::rho0)),
+          sph::NoXsph{}};
+}
+
 }  // namespace sph_mpi_test

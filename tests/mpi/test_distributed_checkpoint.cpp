@@ -133,3 +133,9 @@ TEST_CASE(
     "predictor-corrector, laminar+SPS, MLS)") {
   check_checkpoints<sph_mpi_test::DoublePcSpsMls>(sph_mpi_test::double_pc_sps_mls);
 }
+
+TEST_CASE(
+    "distributed checkpoints: one process's bytes, resumed on other rank counts (double, Verlet's "
+    "history)") {
+  check_checkpoints<sph_mpi_test::DoubleVerletDelta>(sph_mpi_test::double_verlet_delta);
+}

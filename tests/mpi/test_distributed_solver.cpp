@@ -154,3 +154,10 @@ TEST_CASE("distributed solver: bit for bit one process with a symmetry plane (fl
 TEST_CASE("distributed solver: bit for bit one process while re-balancing at every step") {
   check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 40, true, {.above = 1.0});
 }
+
+TEST_CASE(
+    "distributed solver: bit for bit one process with Verlet's history (double, re-balancing at "
+    "every step)") {
+  check_steps_bitwise<sph_mpi_test::DoubleVerletDelta>(sph_mpi_test::double_verlet_delta, 60, false,
+                                                       {.above = 1.0});
+}

@@ -12,6 +12,7 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <sph/distributed/mpi.hpp>
 #include <sph/io/checkpoint.hpp>
@@ -22,14 +23,26 @@
 
 namespace sph::distributed::detail {
 
-/// One particle of a checkpoint on its way to rank 0, with its place in one process's order.
-template <std::floating_point S, int D>
+/// One particle of a checkpoint on its way to rank 0, with its place in one process's order
+/// and the integrator's H history values.
+template <std::floating_point S, int D, int H>
 struct SavedParticle {
   std::uint64_t key;    ///< boundary: cell, then id; fluid: its place in the last sort
   std::uint32_t id;     ///< construction id
   std::uint32_t fluid;  ///< 0 for a boundary particle, 1 for fluid
   S x[D], v[D], rho;
+  [[no_unique_address]] std::array<S, H> history;
 };
+
+/// Particles an integrator's history holds (none without one).
+template <class Integrator>
+std::size_t history_size(const Integrator& integrator) {
+  if constexpr (Integrator::history_values > 0) {
+    return integrator.history_size();
+  } else {
+    return 0;
+  }
+}
 
 /// The particle arrays of a whole run, as write_particles reads them from a store.
 template <std::floating_point S, int D>
@@ -42,12 +55,18 @@ struct WholeParticles {
 
 /// Collective: sends this rank's own particles (owned[i] != 0) to rank 0, which writes every
 /// rank's as write_particles writes one process's store; the other ranks write nothing.
-/// fluid_key[k]: fluid particle k's place in the last sort.
-template <class Store, std::floating_point S, int D>
-void write_whole_particles(StateWriter& w, const Communicator& comm, const Store& s,
-                           std::span<const char> owned, std::span<const std::uint64_t> fluid_key,
-                           const CellGrid<S, D>& grid) {
-  using Saved = SavedParticle<S, D>;
+/// fluid_key[k]: fluid particle k's place in the last sort. When the integrator keeps a
+/// per-particle history (MigratableIntegrator), rank 0 also returns a copy of it holding the
+/// whole run's history in the order written, for its save_state.
+template <class Store, std::floating_point S, int D, class Integrator>
+std::optional<Integrator> write_whole_particles(StateWriter& w, const Communicator& comm,
+                                                const Store& s, std::span<const char> owned,
+                                                std::span<const std::uint64_t> fluid_key,
+                                                const CellGrid<S, D>& grid,
+                                                const Integrator& integrator) {
+  constexpr int H = Integrator::history_values;
+  const bool with_history = H > 0 && comm.max(std::uint64_t(history_size(integrator))) > 0;
+  using Saved = SavedParticle<S, D, H>;
   std::vector<Saved> mine;
   auto add = [&](std::size_t i, std::uint64_t key, bool fluid) {
     Saved p{};
@@ -59,6 +78,9 @@ void write_whole_particles(StateWriter& w, const Communicator& comm, const Store
       p.v[d] = s.v[std::size_t(d)][i];
     }
     p.rho = s.rho[i];
+    if constexpr (H > 0) {
+      if (with_history) integrator.history(i, p.history.data());
+    }
     mine.push_back(p);
   };
   for (std::size_t i = 0; i < s.nb; ++i) {
@@ -72,7 +94,7 @@ void write_whole_particles(StateWriter& w, const Communicator& comm, const Store
   std::vector<std::size_t> to_rank_0(std::size_t(comm.size()) + 1, mine.size());
   to_rank_0[0] = 0;
   auto all = comm.exchange<Saved>(mine, to_rank_0);
-  if (comm.rank() != 0) return;
+  if (comm.rank() != 0) return std::nullopt;
   std::sort(all.begin(), all.end(), [](const Saved& a, const Saved& b) {
     return a.fluid != b.fluid ? a.fluid < b.fluid : a.key < b.key;
   });
@@ -91,6 +113,15 @@ void write_whole_particles(StateWriter& w, const Communicator& comm, const Store
     whole.id.push_back(p.id);
   }
   sph::detail::write_particles(w, whole);
+  if constexpr (H > 0) {
+    if (with_history) {
+      Integrator gathered = integrator;
+      gathered.resize_history(all.size());
+      for (std::size_t i = 0; i < all.size(); ++i) gathered.set_history(i, all[i].history.data());
+      return gathered;
+    }
+  }
+  return std::nullopt;
 }
 
 /// Reads what write_whole_particles (or a single process's write_particles) wrote, for a run of

@@ -11,7 +11,9 @@
 /// particle carries its place in the last sort, so that a rank sorts its particles as one process
 /// sorts the whole set; the halo is refreshed (halo_plan.hpp) before each pass that reads it; the
 /// time step's limits are reduced exactly; the monitor's verdict is one for all (verdict.hpp);
-/// a re-balance changes who computes a particle, never the order of its sums. docs/distributed.md
+/// a re-balance changes who computes a particle, never the order of its sums. A rank's share is
+/// taken, and its boundary moved at a re-balance, in share.hpp; checkpoints are gathered and
+/// read back in checkpoint.hpp. docs/distributed.md
 /// says why each holds, and what is not distributed yet (refused here by name).
 #include <algorithm>
 #include <array>
@@ -26,9 +28,9 @@
 #include <sph/distributed/exchange.hpp>
 #include <sph/distributed/halo_plan.hpp>
 #include <sph/distributed/mpi.hpp>
+#include <sph/distributed/share.hpp>
 #include <sph/distributed/verdict.hpp>
-#include <sph/integrator/predictor_corrector.hpp>
-#include <sph/integrator/symplectic.hpp>
+#include <sph/integrator/concepts.hpp>
 #include <sph/io/checkpoint.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/solver/fluid_pass.hpp>
@@ -41,16 +43,6 @@
 #include <vector>
 
 namespace sph::distributed {
-
-namespace detail {
-/// Integrators whose per-particle state lives within one step (nothing to migrate).
-template <class I>
-inline constexpr bool steps_without_history = false;
-template <std::floating_point S, int D>
-inline constexpr bool steps_without_history<Symplectic<S, D>> = true;
-template <std::floating_point S, int D>
-inline constexpr bool steps_without_history<PredictorCorrector<S, D>> = true;
-}  // namespace detail
 
 /// When MpiPartition cuts the cells again during a run.
 struct RebalanceSettings {
@@ -125,10 +117,12 @@ class MpiPartition {
   /// Refuses, by name, what the distributed run cannot do yet.
   template <class Sol>
   void require_supported(const SolverParameters<S, D>& p) const {
-    static_assert(detail::steps_without_history<std::remove_cvref_t<
-                      decltype(std::declval<const typename Sol::ComponentsType&>().integrator)>>,
-                  "a distributed solver needs an integrator without history between steps "
-                  "(Symplectic, PredictorCorrector): Verlet's history does not migrate yet");
+    using Integrator = std::remove_cvref_t<
+        decltype(std::declval<const typename Sol::ComponentsType&>().integrator)>;
+    static_assert(MigratableIntegrator<Integrator, S>,
+                  "a distributed solver needs an integrator whose history between steps moves "
+                  "with its particles (MigratableIntegrator: Symplectic, PredictorCorrector, "
+                  "Verlet)");
     static_assert(!Sol::uses_ghost_nodes,
                   "a distributed solver does not interpolate mDBC's ghost nodes yet");
     static_assert(!Sol::uses_shifting, "a distributed solver does not shift particles yet");
@@ -141,15 +135,18 @@ class MpiPartition {
   InitialParticles<S, D> select(const InitialParticles<S, D>& whole, const CellGrid<S, D>& grid) {
     global_boundary_ = whole.boundary.size();
     global_count_ = whole.boundary.size() + whole.fluid.size();
-    return share(
-        whole, [](std::size_t k) { return std::uint32_t(k); }, grid);
+    return keep(detail::take_share(
+        comm_, whole, [](std::size_t k) { return std::uint32_t(k); }, grid));
   }
 
-  /// A checkpoint's particles (every rank reads the whole file), for Solver::save_state: rank 0
-  /// writes every rank's own particles, in one process's order (checkpoint.hpp). Collective.
-  template <class Store>
-  void write_particles(StateWriter& w, const Store& s, const CellGrid<S, D>& grid) const {
-    detail::write_whole_particles(w, comm_, s, owned_, key_, grid);
+  /// A checkpoint's particles, for Solver::save_state: rank 0 writes every rank's own
+  /// particles in one process's order, and returns the integrator holding the whole run's
+  /// history in that order, if it keeps one (checkpoint.hpp). Collective.
+  template <class Store, class Integrator>
+  std::optional<Integrator> write_particles(StateWriter& w, const Store& s,
+                                            const CellGrid<S, D>& grid,
+                                            const Integrator& integrator) const {
+    return detail::write_whole_particles(w, comm_, s, owned_, key_, grid, integrator);
   }
   /// Reads what write_particles wrote, or a single process's checkpoint of the same run; throws
   /// checkpoint_error naming what is refused (checkpoint.hpp).
@@ -160,27 +157,16 @@ class MpiPartition {
   }
   /// This rank's share of the particles read from a checkpoint (read_particles): a new
   /// decomposition of their cells, own particles and halo in the checkpoint's order, which the
-  /// solver sorts as at construction. Throws, changing nothing, when a rank has no fluid.
-  template <class Store>
+  /// solver sorts as at construction. integrator, read from the same checkpoint, keeps the
+  /// history of the share only. Throws, changing nothing, when a rank has no fluid.
+  template <class Store, class Integrator>
   InitialParticles<S, D> restart(const sph::detail::ParticlesRead<Store>& read,
-                                 const CellGrid<S, D>& grid) {
-    InitialParticles<S, D> whole;
-    auto at = [&](const auto& c, std::size_t i) {
-      Vec<S, D> out;
-      for (int d = 0; d < D; ++d) out[d] = c[std::size_t(d)][i];
-      return out;
-    };
-    for (std::size_t i = 0; i < global_boundary_; ++i) {
-      whole.boundary.push_back(at(read.x, i));
-      whole.boundary_density.push_back(read.rho[i]);
-    }
-    for (std::size_t i = global_boundary_; i < global_boundary_ + read.nf; ++i) {
-      whole.fluid.push_back(at(read.x, i));
-      whole.fluid_velocity.push_back(at(read.v, i));
-      whole.fluid_density.push_back(read.rho[i]);
-    }
-    auto mine = share(
-        whole, [&](std::size_t k) { return read.id[k]; }, grid);
+                                 const CellGrid<S, D>& grid, Integrator& integrator) {
+    auto share = detail::take_share(
+        comm_, detail::scene_from<S, D>(read, global_boundary_),
+        [&](std::size_t k) { return read.id[k]; }, grid);
+    detail::keep_history_of_share<S>(integrator, share.taken);
+    auto mine = keep(std::move(share));
     sorted_ = false;
     return mine;
   }
@@ -196,15 +182,16 @@ class MpiPartition {
   /// that left its cells to their new owners and rebuilds the halo, so that the local fluid is
   /// this rank's own and the copies of every fluid particle in its halo cells, in the order of
   /// the last sort. The first call (at construction) has nothing to do.
-  template <class Store>
-  void redistribute(Store& s, const CellGrid<S, D>& grid) {
+  template <class Store, class Integrator>
+  void redistribute(Store& s, const CellGrid<S, D>& grid, Integrator& integrator) {
     if (!sorted_) return;
+    constexpr int H = Integrator::history_values;
     const bool rebalance = settings_.above > 0 && imbalance(work_per_rank_) > settings_.above;
-    std::vector<Moving> own;
+    std::vector<Moving<H>> own;
     for (std::size_t k = 0; k < s.nf; ++k) {
       const std::size_t i = s.nb + k;
       if (!owned_[i]) continue;
-      Moving m{};
+      Moving<H> m{};
       m.id = s.id[i];
       m.key = key_[k];
       for (int d = 0; d < D; ++d) {
@@ -212,28 +199,31 @@ class MpiPartition {
         m.v[d] = s.v[std::size_t(d)][i];
       }
       m.rho = s.rho[i];
+      if constexpr (H > 0) integrator.history(i, m.history.data());
       own.push_back(m);
     }
-    auto cell = [&](const Moving& m) {
+    auto cell = [&](const Moving<H>& m) {
       return grid.linear(grid.coords([&](int d) { return m.x[d]; }));
     };
-    if (rebalance) rebalance_cells(s, grid, own, cell);
-    auto arrived = migrate<Moving>(comm_, *dec_, own, cell, &migration_);
-    const auto halo = exchange_halo<Moving>(comm_, destinations_, arrived, cell, &halo_);
+    if (rebalance) rebalance_cells(s, grid, own, cell, integrator);
+    auto arrived = migrate<Moving<H>>(comm_, *dec_, own, cell, &migration_);
+    const auto halo = exchange_halo<Moving<H>>(comm_, destinations_, arrived, cell, &halo_);
     arrived.insert(arrived.end(), halo.begin(), halo.end());
     std::sort(arrived.begin(), arrived.end(),
-              [](const Moving& a, const Moving& b) { return a.key < b.key; });
+              [](const Moving<H>& a, const Moving<H>& b) { return a.key < b.key; });
     const std::size_t n = s.nb + arrived.size();
-    resize(s, n);
+    detail::resize_store(s, n);
+    if constexpr (H > 0) integrator.resize_history(n);
     for (std::size_t k = 0; k < arrived.size(); ++k) {
       const std::size_t i = s.nb + k;
-      const Moving& m = arrived[k];
+      const Moving<H>& m = arrived[k];
       for (int d = 0; d < D; ++d) {
         s.x[std::size_t(d)][i] = m.x[d];
         s.v[std::size_t(d)][i] = m.v[d];
       }
       s.rho[i] = m.rho;
       s.id[i] = m.id;
+      if constexpr (H > 0) integrator.set_history(i, m.history.data());
     }
     s.nf = arrived.size();
     s.ng = 0;
@@ -336,11 +326,14 @@ class MpiPartition {
   }
 
  private:
-  /// A fluid particle on the move: what a step needs of it and its place in the last sort.
+  /// A fluid particle on the move: what a step needs of it, its place in the last sort and
+  /// the integrator's H history values.
+  template <int H>
   struct Moving {
     std::uint64_t key;
     std::uint32_t id;
     S x[D], v[D], rho;
+    [[no_unique_address]] std::array<S, H> history;
   };
   /// What refresh_halo sends of each particle.
   struct State {
@@ -351,119 +344,35 @@ class MpiPartition {
     S tau[N];
   };
 
-  /// A boundary particle on the move at a re-balance.
-  struct Wall {
-    std::uint32_t id;
-    S x[D], rho;
-  };
-
   /// Cuts the cells again from every rank's own particles (fluid: own, at their current
-  /// positions) and moves the boundary particles to their new owners and halos; the fluid
-  /// follows in redistribute. The boundary group is rebuilt in construction order and sorted by
-  /// cell, as one process holds it.
-  template <class Store, class Cell>
-  void rebalance_cells(Store& s, const CellGrid<S, D>& grid, const std::vector<Moving>& own_fluid,
-                       Cell&& cell) {
-    std::vector<Wall> walls;
-    for (std::size_t i = 0; i < s.nb; ++i) {
-      if (!owned_[i]) continue;
-      Wall w{};
-      w.id = s.id[i];
-      for (int d = 0; d < D; ++d) w.x[d] = s.x[std::size_t(d)][i];
-      w.rho = s.rho[i];
-      walls.push_back(w);
-    }
-    auto wall_cell = [&](const Wall& w) {
-      return grid.linear(grid.coords([&](int d) { return w.x[d]; }));
-    };
+  /// positions) and moves the boundary particles, with their history, to their new owners and
+  /// halos; the fluid follows in redistribute. The boundary group is rebuilt as one process
+  /// holds it: by cell, then construction id, which the solver's stable boundary sort keeps.
+  template <class Store, class Fluid, class Cell, class Integrator>
+  void rebalance_cells(Store& s, const CellGrid<S, D>& grid, const std::vector<Fluid>& own_fluid,
+                       Cell&& cell, Integrator& integrator) {
     std::vector<std::uint32_t> fluid(grid.cell_count(), 0), boundary(grid.cell_count(), 0);
     for (const auto& m : own_fluid) ++fluid[cell(m)];
-    for (const auto& w : walls) ++boundary[wall_cell(w)];
+    for (std::size_t i = 0; i < s.nb; ++i) {
+      if (owned_[i]) {
+        ++boundary[grid.linear(grid.coords([&](int d) { return s.x[std::size_t(d)][i]; }))];
+      }
+    }
     comm_.sum_in_place(fluid);
     comm_.sum_in_place(boundary);
     dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
     destinations_ = halo_destination_table(*dec_);
-    auto arrived = migrate<Wall>(comm_, *dec_, walls, wall_cell);
-    const auto halo = exchange_halo<Wall>(comm_, destinations_, arrived, wall_cell);
-    arrived.insert(arrived.end(), halo.begin(), halo.end());
-    std::sort(arrived.begin(), arrived.end(),
-              [](const Wall& a, const Wall& b) { return a.id < b.id; });
-    resize(s, arrived.size());
-    for (std::size_t i = 0; i < arrived.size(); ++i) {
-      for (int d = 0; d < D; ++d) {
-        s.x[std::size_t(d)][i] = arrived[i].x[d];
-        s.v[std::size_t(d)][i] = S(0);
-      }
-      s.rho[i] = arrived[i].rho;
-      s.id[i] = arrived[i].id;
-    }
-    s.nb = arrived.size();
-    s.nf = 0;
-    s.sort_boundary(grid);
+    detail::move_boundary(comm_, *dec_, destinations_, s, grid, owned_, integrator);
     ++rebalances_;
   }
 
-  /// The decomposition of whole's cells and this rank's share of whole, in whole's order;
-  /// id_of(k): the id of whole's particle k (boundary first, then fluid). Changes nothing when
-  /// it throws (a rank without fluid).
-  template <class IdOf>
-  InitialParticles<S, D> share(const InitialParticles<S, D>& whole, IdOf&& id_of,
-                               const CellGrid<S, D>& grid) {
-    const std::size_t nb = whole.boundary.size(), nf = whole.fluid.size();
-    auto cell_of = [&](const Vec<S, D>& x) {
-      return grid.linear(grid.coords([&](int d) { return x[d]; }));
-    };
-    std::vector<std::uint32_t> fluid(grid.cell_count(), 0), boundary(grid.cell_count(), 0);
-    for (const auto& x : whole.boundary) ++boundary[cell_of(x)];
-    for (const auto& x : whole.fluid) ++fluid[cell_of(x)];
-    CurveDecomposition<S, D> dec(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
-    std::vector<char> present(grid.cell_count(), 0);
-    for (const auto c : dec.cells_of(comm_.rank())) present[c] = 1;
-    for (const auto c : dec.halo_cells(comm_.rank())) present[c] = 1;
-
-    InitialParticles<S, D> mine;
-    std::vector<std::uint32_t> ids;
-    for (std::size_t k = 0; k < nb; ++k) {
-      if (!present[cell_of(whole.boundary[k])]) continue;
-      mine.boundary.push_back(whole.boundary[k]);
-      if (!whole.boundary_density.empty())
-        mine.boundary_density.push_back(whole.boundary_density[k]);
-      if (!whole.boundary_ghost_offset.empty()) {
-        mine.boundary_ghost_offset.push_back(whole.boundary_ghost_offset[k]);
-      }
-      ids.push_back(id_of(k));
-    }
-    for (std::size_t k = 0; k < nf; ++k) {
-      if (!present[cell_of(whole.fluid[k])]) continue;
-      mine.fluid.push_back(whole.fluid[k]);
-      if (!whole.fluid_velocity.empty()) mine.fluid_velocity.push_back(whole.fluid_velocity[k]);
-      if (!whole.fluid_density.empty()) mine.fluid_density.push_back(whole.fluid_density[k]);
-      ids.push_back(id_of(nb + k));
-    }
-    require(!mine.fluid.empty(), "fluid particles of rank " + std::to_string(comm_.rank()),
-            mine.fluid.size(),
-            "must be > 0: every rank needs fluid within reach (run on fewer ranks)");
-    destinations_ = halo_destination_table(dec);
-    dec_.emplace(std::move(dec));
-    ids_ = std::move(ids);
-    return mine;
-  }
-
-  template <class Store>
-  static void resize(Store& s, std::size_t n) {
-    for (int d = 0; d < D; ++d) {
-      s.x[std::size_t(d)].resize(n);
-      s.v[std::size_t(d)].resize(n);
-      s.a[std::size_t(d)].resize(n);
-      if constexpr (Store::has_xsph) s.drift[std::size_t(d)].resize(n);
-    }
-    s.rho.resize(n);
-    s.pr.resize(n);
-    s.drho.resize(n);
-    s.id.resize(n);
-    if constexpr (Store::has_sps) {
-      for (auto& c : s.tau) c.resize(n);
-    }
+  /// Makes share this rank's: its decomposition, halo destinations and ids; returns its
+  /// particles.
+  InitialParticles<S, D> keep(detail::Share<S, D>&& share) {
+    destinations_ = halo_destination_table(share.decomposition);
+    dec_.emplace(std::move(share.decomposition));
+    ids_ = std::move(share.ids);
+    return std::move(share.particles);
   }
 
   Communicator comm_;

@@ -65,6 +65,23 @@ concept CheckpointableIntegrator = requires(const I& ci, I& i, StateWriter& w, S
   i.load_state(r);
 };
 
+/// An integrator whose per-particle history between steps can move with its particle to
+/// another process (a distributed run, sph::distributed::MpiPartition): history_values numbers
+/// per particle, 0 when nothing outlives a step. Otherwise history_size() is the number of
+/// particles the history holds (0 before the first step), history(i, out) copies particle i's
+/// history_values numbers into out, resize_history(n) sizes it for n particles and
+/// set_history(i, in) sets particle i's.
+template <class I, class S>
+concept MigratableIntegrator = requires {
+  { I::history_values } -> std::convertible_to<int>;
+}
+&&(I::history_values == 0 || requires(I & i, const I& ci, std::size_t k, S* out, const S* in) {
+  { ci.history_size() } -> std::convertible_to<std::size_t>;
+  ci.history(k, out);
+  i.resize_history(k);
+  i.set_history(k, in);
+});
+
 namespace detail {
 
 /// The interface of an IntegrableSystem in D dimensions with scalar S and nothing behind it:

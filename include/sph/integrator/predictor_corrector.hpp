@@ -19,6 +19,8 @@ class PredictorCorrector {
  public:
   static constexpr int evaluations_per_step = 2;              ///< Rate evaluations per step.
   static constexpr const char* name = "predictor-corrector";  ///< Name stored in checkpoints.
+  /// Nothing outlives a step: nothing moves with a particle to another process.
+  static constexpr int history_values = 0;
 
   /// Advances sys by one step of dt = sys.time_step() (from the rates at the start of the
   /// step); returns dt.

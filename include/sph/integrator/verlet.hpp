@@ -23,6 +23,8 @@ class Verlet {
  public:
   static constexpr int evaluations_per_step = 1;  ///< Rate evaluations per step.
   static constexpr const char* name = "verlet";   ///< Name stored in checkpoints.
+  /// Per particle, v^{n-1} and rho^{n-1}: what moves with a particle to another process.
+  static constexpr int history_values = D + 1;
 
   /// M = 40.
   Verlet() = default;
@@ -72,6 +74,22 @@ class Verlet {
   void reorder(std::span<const std::uint32_t> order) {
     for (auto& c : v_prev_) detail::apply_order(c, order, scratch_);
     detail::apply_order(rho_prev_, order, scratch_);
+  }
+
+  /// Particles the history holds (0 before the first step).
+  std::size_t history_size() const { return rho_prev_.size(); }
+  /// Copies particle i's v^{n-1} and rho^{n-1} into out[0, D] (zeros before the first step).
+  void history(std::size_t i, S* out) const {
+    const bool held = i < rho_prev_.size();
+    for (std::size_t d = 0; d < std::size_t(D); ++d) out[d] = held ? v_prev_[d][i] : S(0);
+    out[D] = held ? rho_prev_[i] : S(0);
+  }
+  /// Sizes the history for n particles.
+  void resize_history(std::size_t n) { resize(n); }
+  /// Sets particle i's v^{n-1} and rho^{n-1} from in[0, D] (after resize_history).
+  void set_history(std::size_t i, const S* in) {
+    for (std::size_t d = 0; d < std::size_t(D); ++d) v_prev_[d][i] = in[d];
+    rho_prev_[i] = in[D];
   }
 
   /// The checkpointed history: M, the step count and v^{n-1}, rho^{n-1}.

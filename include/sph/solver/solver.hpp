@@ -366,7 +366,7 @@ requires(D == 2 || D == 3) class Solver {
   void sort_fluid() {
     detail::wrap_periodic(s_, p_.domain);
     plane_.reflect(s_);
-    if constexpr (distributed) part_.redistribute(s_, grid_);
+    if constexpr (distributed) part_.redistribute(s_, grid_, c_.integrator);
     s_.sort_fluid(grid_);
     c_.integrator.reorder(s_.full_order);
     if constexpr (distributed) part_.after_sort(s_, grid_);

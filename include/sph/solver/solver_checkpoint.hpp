@@ -6,6 +6,7 @@
 /// integrator's history.
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <sph/io/checkpoint.hpp>
 #include <sph/solver/particle_io.hpp>
 #include <sph/solver/solver.hpp>
@@ -47,8 +48,10 @@ requires(D == 2 ||
   }
   const bool writes = part_.rank() == 0;
   if (writes) w.text(signature());
+  // distributed: the integrator with the whole run's history, in the order written
+  std::optional<IntegratorT> gathered;
   if constexpr (distributed) {
-    part_.write_particles(w, s_, grid_);
+    gathered = part_.write_particles(w, s_, grid_, c_.integrator);
   } else {
     detail::write_particles(w, s_);
   }
@@ -57,7 +60,7 @@ requires(D == 2 ||
   w.value(time_);
   w.value(last_dt_);
   w.value(counters_);
-  c_.integrator.save_state(w);
+  (gathered ? *gathered : c_.integrator).save_state(w);
 }
 
 template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
@@ -89,7 +92,7 @@ requires(D == 2 ||
   integrator.load_state(r);
   if (!r.at_end()) throw checkpoint_error("sph: checkpoint has bytes after the solver state");
   if constexpr (distributed) {
-    s_.assign(part_.restart(particles, grid_), p_.rho0, uses_ghost_nodes);
+    s_.assign(part_.restart(particles, grid_, integrator), p_.rho0, uses_ghost_nodes);
     part_.assign_ids(s_);
   } else {
     particles.apply(s_);
