@@ -13,3 +13,11 @@ foreach(name bench_solver bench_decomposition)
   target_compile_definitions(${name} PRIVATE
     SPH_DAMBREAK_DIR="${PROJECT_SOURCE_DIR}/examples/dambreak")
 endforeach()
+# With the distributed layer: the exchanges between ranks, timed under mpirun.
+if(SPH_WITH_MPI)
+  add_executable(bench_exchange mpi/bench_exchange.cpp)
+  target_link_libraries(bench_exchange PRIVATE sph::mpi sph_project_flags benchmark::benchmark
+    tomlplusplus::tomlplusplus)
+  target_compile_definitions(bench_exchange PRIVATE
+    SPH_DAMBREAK_DIR="${PROJECT_SOURCE_DIR}/examples/dambreak")
+endif()

@@ -239,15 +239,10 @@ requires(D == 2 || D == 3) class Solver {
   /// Re-initialises the fluid density with the filter component (filter_pass.hpp); step()
   /// calls it every period() steps. Positions must be within skin/2 of where the last sort put
   /// them, which holds between steps.
-  void reinitialise_density() requires DensityT::reinitialises {
+  void reinitialise_density() requires(DensityT::reinitialises) {
     ++counters_.filter_applications;
-    const long fallbacks =
-        detail::filter_pass<D>(c_.density, c_.kernel, s_, grid_, radius_, p_.h, mass_);
-    if constexpr (distributed) {
-      counters_.mls_fallbacks += part_.sum_over_ranks(fallbacks);
-    } else {
-      counters_.mls_fallbacks += fallbacks;
-    }
+    counters_.mls_fallbacks +=
+        over_ranks(detail::filter_pass<D>(c_.density, c_.kernel, s_, grid_, radius_, p_.h, mass_));
   }
 
   // ---- checkpoint (solver_checkpoint.hpp) ----
@@ -350,6 +345,15 @@ requires(D == 2 || D == 3) class Solver {
   /// What a checkpoint must match: scalar, dimension, composition, and the parameters that
   /// fix the particle set and the grid.
   std::string signature() const;
+
+  /// A count of this rank's particles summed over the ranks (one process: as it is).
+  long over_ranks(long count) const {
+    if constexpr (distributed) {
+      return part_.sum_over_ranks(count);
+    } else {
+      return count;
+    }
+  }
 
   /// Replaces every boundary density by the one the boundary treatment admits (rho >= rho0 for
   /// DynamicBoundary with clamp_suction). Called before each rate evaluation, so that

@@ -18,6 +18,9 @@
 
 namespace sph {
 
+/// \cond IMPLEMENTATION
+// (Doxygen documents these members where solver.hpp declares them.)
+
 template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
           ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
           IntegratorFor<S, D> IntegratorT, BoundaryFor<D> BoundaryT, TransportCorrection TransportT,
@@ -108,5 +111,7 @@ requires(D == 2 ||
   s_.sort_boundary(grid_);
   sort_fluid();
 }
+
+/// \endcond
 
 }  // namespace sph
