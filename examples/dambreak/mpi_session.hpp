@@ -77,11 +77,6 @@ inline void require_distributable(const Options& o, bool study) {
     bad(option, value, why + " (under mpirun with " + ranks + " ranks; one rank runs everything)");
   };
   if (study) refuse("study/stability", "", "runs on one rank only");
-  const std::string from_case =
-      o.case_number != 0 ? "--case " + std::to_string(o.case_number) + " gives " : "";
-  if (o.shifting != "none") {
-    refuse("--shifting", o.shifting, from_case + "particle shifting, not distributed yet");
-  }
   if (o.boundary != "dbc") refuse("--boundary", o.boundary, "is not distributed yet: use dbc");
   if (o.exclude_max > 0) {
     refuse("--exclude-max", std::to_string(o.exclude_max),

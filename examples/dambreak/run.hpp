@@ -236,7 +236,7 @@ RunResult run_symplectic(const Options& o);
 RunResult run_symplectic_mdbc(const Options& o);
 #ifdef SPH_DAMBREAK_MPI
 /// The run over the ranks of MPI_COMM_WORLD (run_distributed.cpp, built with SPH_WITH_MPI):
-/// any integrator, dynamic boundary particles, no shifting.
+/// any integrator, dynamic boundary particles.
 RunResult run_distributed(const Options& o);
 /// Its Verlet compositions (run_distributed_verlet.cpp).
 RunResult run_distributed_verlet(const Options& o);
@@ -301,7 +301,7 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
                                                    shifting};
           });
         };
-        if constexpr (std::is_same_v<K, sph::WendlandC2<S, D>> && !Partition::distributed) {
+        if constexpr (std::is_same_v<K, sph::WendlandC2<S, D>>) {
           if (o.shifting == "fickian") {
             return with_shifting(static_cast<sph::FickianShifting<S, D>*>(nullptr));
           }

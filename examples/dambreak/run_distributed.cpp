@@ -1,6 +1,6 @@
 // The compositions a run over MPI ranks has (built with SPH_WITH_MPI): the symplectic,
 // predictor-corrector and (run_distributed_verlet.cpp) Verlet integrators with dynamic boundary
-// particles, any filter, viscosity and kernel, no shifting (sph::distributed::MpiPartition says
+// particles, any filter, viscosity and kernel, and shifting (sph::distributed::MpiPartition says
 // what is not distributed yet).
 #include <sph/distributed/partition.hpp>
 

@@ -5,12 +5,12 @@
   gauges.csv and pressure.csv byte for byte as on one rank, with run.json naming the ranks;
 - the snapshot's pieces (particles_*.pvtu, one .vtu per rank) read back with VTK hold every
   particle once, with the one-rank snapshot's densities;
-- case 1 (predictor-corrector), case 5 (Verlet) and case 12 (MLS + laminar+SPS) on 3 ranks,
-  shorter, the same;
+- case 1 (predictor-corrector), case 5 (Verlet), case 12 (MLS + laminar+SPS) and case 13
+  (delta-SPH + Fickian shifting) on 3 ranks, shorter, the same;
 - case 9 stopped halfway on 2 ranks (by --max-steps, with --checkpoint-every) and resumed on 3
   writes gauges.csv and pressure.csv byte for byte as the straight run on one rank; so does a
   4-rank checkpoint resumed by one process;
-- a bad option, and what is not distributed yet (case 13's shifting, mDBC), are refused
+- a bad option, and what is not distributed yet (mDBC, removing particles), are refused
   with one message and exit status 2.
 Usage: dambreak_ranks.py MPIEXEC SPH_DAMBREAK"""
 import json
@@ -112,10 +112,11 @@ with tempfile.TemporaryDirectory() as tmp:
                                 f"(straight: {steps}), ranks {info['ranks']}")
     same_outputs("case1", [3], "--case", "1", "--dx", "0.06", "--half", "--t-end", "0.2")
     same_outputs("case5", [3], "--case", "5", "--dx", "0.06", "--half", "--t-end", "0.2")
+    same_outputs("case13", [3], "--case", "13", "--dx", "0.06", "--half", "--t-end", "0.2")
     same_outputs("case12", [3], "--case", "12", "--dx", "0.06", "--half", "--t-end", "0.2")
 
     for args, text in ((["--dx", "5"], "invalid --dx '5'"),
-                       (["--case", "13"], "invalid --shifting 'fickian'"),
+                       (["--exclude-max", "5"], "invalid --exclude-max '5'"),
                        (["--boundary", "mdbc"], "invalid --boundary 'mdbc'")):
         p = run(3, os.path.join(tmp, "refused"), *args, timeout=120)
         if p is None:

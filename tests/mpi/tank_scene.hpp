@@ -46,12 +46,13 @@ sph::InitialParticles<S, 3> perturbed_tank(const sph_test::Numbers<S>& n, const 
 }
 
 /// A solver type over the whole set, and the same composition as one rank's share.
-template <class S, class Visc, class Dens, class Integ, class Transport>
+template <class S, class Visc, class Dens, class Integ, class Transport,
+          class Shifting = sph::NoShifting>
 struct Pair {
   using Whole = sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
-                            sph::DynamicBoundary<S>, Transport>;
+                            sph::DynamicBoundary<S>, Transport, Shifting>;
   using Share = sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, Visc, Dens, Integ,
-                            sph::DynamicBoundary<S>, Transport, sph::NoShifting,
+                            sph::DynamicBoundary<S>, Transport, Shifting,
                             sph::distributed::MpiPartition<S, 3>>;
 };
 

@@ -76,6 +76,7 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
   // the run's counters, reduced over the ranks
   CHECK(share.counters().interactions == whole.counters().interactions);
   CHECK(share.counters().closest_approach == whole.counters().closest_approach);
+  CHECK(share.counters().shift_sorts == whole.counters().shift_sorts);
   if (comm.size() > 1) CHECK(comm.sum(std::uint64_t(migrated)) > 0);
   // with a threshold of 1 every step cuts again (the work is never exactly even)
   if (rebalance.above == 1.0 && comm.size() > 1) CHECK(share.partition().rebalances() >= steps - 1);
@@ -160,4 +161,20 @@ TEST_CASE(
     "every step)") {
   check_steps_bitwise<sph_mpi_test::DoubleVerletDelta>(sph_mpi_test::double_verlet_delta, 60, false,
                                                        {.above = 1.0});
+}
+
+TEST_CASE(
+    "distributed solver: bit for bit one process with Fickian shifting (float, symplectic, "
+    "artificial, delta-SPH, XSPH: case 13's composition)") {
+  using S = float;
+  using P = Pair<S, sph::ArtificialViscosity<S>, sph::DeltaSph<S>, sph::Symplectic<S, 3>,
+                 sph::Xsph<S>, sph::FickianShifting<S, 3>>;
+  check_steps_bitwise<P>(
+      [](const sph_test::Numbers<S>& n) {
+        auto c = float_symplectic_delta_xsph(n);
+        return typename P::Whole::ComponentsType{
+            c.kernel,     c.eos,      c.viscosity, c.density,
+            c.integrator, c.boundary, c.transport, sph::FickianShifting<S, 3>({.h = n.h})};
+      },
+      80, false);
 }

@@ -125,7 +125,6 @@ class MpiPartition {
                   "Verlet)");
     static_assert(!Sol::uses_ghost_nodes,
                   "a distributed solver does not interpolate mDBC's ghost nodes yet");
-    static_assert(!Sol::uses_shifting, "a distributed solver does not shift particles yet");
     require(p.monitor.max_excluded == 0, "monitor.max_excluded", p.monitor.max_excluded,
             "must be 0 in a distributed run (removing particles is not distributed yet)");
   }

@@ -346,6 +346,9 @@ requires(D == 2 || D == 3) class Solver {
   /// fix the particle set and the grid.
   std::string signature() const;
 
+  /// True when flag holds on every rank (one process: flag). Collective.
+  bool on_every_rank(bool flag) const { return !part_.any_rank(!flag); }
+
   /// A count of this rank's particles summed over the ranks (one process: as it is).
   long over_ranks(long count) const {
     if constexpr (distributed) {
@@ -381,12 +384,15 @@ requires(D == 2 || D == 3) class Solver {
   /// more than skin/2 in the step (the lists no longer hold every neighbour: the monitor then
   /// stops the run). Where the shift takes a particle beyond skin/2 of its last sort, the fluid
   /// is sorted again, so that the filter pass and the monitor see valid lists: a shift is
-  /// never a reason to stop.
+  /// never a reason to stop. Distributed, both decisions are every rank's.
   void shift_particles(S dt) requires uses_shifting {
     const S limit2 = skin_ * skin_ / 4;
-    if (!detail::within_moves(s_, limit2)) return;
+    if (!on_every_rank(detail::within_moves(s_, limit2))) return;
     detail::shifting_pass(c_.shifting, c_.kernel, s_, grid_, radius_, mass_, dt, shift_);
-    if (!detail::within_moves(s_, limit2) && detail::finite_positions(s_)) {
+    // the halo's copies were shifted by stale values: they are set to their owners' shift
+    if constexpr (distributed) part_.refresh_halo(s_);
+    if (!on_every_rank(detail::within_moves(s_, limit2)) &&
+        on_every_rank(detail::finite_positions(s_))) {
       ++counters_.shift_sorts;
       sort_fluid();
     }
