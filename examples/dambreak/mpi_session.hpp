@@ -78,10 +78,6 @@ inline void require_distributable(const Options& o, bool study) {
   };
   if (study) refuse("study/stability", "", "runs on one rank only");
   if (o.boundary != "dbc") refuse("--boundary", o.boundary, "is not distributed yet: use dbc");
-  if (o.exclude_max > 0) {
-    refuse("--exclude-max", std::to_string(o.exclude_max),
-           "must be 0: removing particles is not distributed yet");
-  }
 }
 
 }  // namespace dambreak

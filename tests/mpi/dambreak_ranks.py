@@ -10,7 +10,9 @@
 - case 9 stopped halfway on 2 ranks (by --max-steps, with --checkpoint-every) and resumed on 3
   writes gauges.csv and pressure.csv byte for byte as the straight run on one rank; so does a
   4-rank checkpoint resumed by one process;
-- a bad option, and what is not distributed yet (mDBC, removing particles), are refused
+- removing particles (--density-band, --exclude-max) on 3 ranks: the same outputs and the same
+  list of removals in run.json as on one rank;
+- a bad option, and what is not distributed yet (mDBC), are refused
   with one message and exit status 2.
 Usage: dambreak_ranks.py MPIEXEC SPH_DAMBREAK"""
 import json
@@ -112,11 +114,19 @@ with tempfile.TemporaryDirectory() as tmp:
                                 f"(straight: {steps}), ranks {info['ranks']}")
     same_outputs("case1", [3], "--case", "1", "--dx", "0.06", "--half", "--t-end", "0.2")
     same_outputs("case5", [3], "--case", "5", "--dx", "0.06", "--half", "--t-end", "0.2")
+    # removals: a density band of 1.2 % that some particles leave, up to 1000 of them
+    base = same_outputs("exclude", [3], "--case", "9", "--dx", "0.06", "--half", "--t-end", "0.3",
+                        "--density-band", "0.012", "--exclude-max", "1000")
+    if base is not None:
+        one = json.load(open(os.path.join(base, "run.json")))["exclusions"]
+        three = json.load(open(os.path.join(tmp, "exclude-3", "run.json")))["exclusions"]
+        if not one or one != three:
+            failures.append(f"--exclude-max: {len(one)} removals on 1 rank, {len(three)} on 3, "
+                            "or another list")
     same_outputs("case13", [3], "--case", "13", "--dx", "0.06", "--half", "--t-end", "0.2")
     same_outputs("case12", [3], "--case", "12", "--dx", "0.06", "--half", "--t-end", "0.2")
 
     for args, text in ((["--dx", "5"], "invalid --dx '5'"),
-                       (["--exclude-max", "5"], "invalid --exclude-max '5'"),
                        (["--boundary", "mdbc"], "invalid --boundary 'mdbc'")):
         p = run(3, os.path.join(tmp, "refused"), *args, timeout=120)
         if p is None:

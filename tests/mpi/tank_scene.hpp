@@ -14,9 +14,10 @@ using sph_test::Vec;
 /// A tank with two wall layers on five sides and water in its left half, perturbed: positions
 /// by up to 0.15 dx, random velocities and densities, so that every term of the rates is
 /// non-zero and no two pairs are alike; drift [m/s] is added to every fluid velocity along x.
+/// Without side walls the water spans the whole width (for a width that is a period).
 template <class S>
 sph::InitialParticles<S, 3> perturbed_tank(const sph_test::Numbers<S>& n, const Vec<S, 3>& hi,
-                                           double drift = 0) {
+                                           double drift = 0, bool side_walls = true) {
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> u(-1, 1);
   sph::InitialParticles<S, 3> init;
@@ -27,7 +28,8 @@ sph::InitialParticles<S, 3> perturbed_tank(const sph_test::Numbers<S>& n, const 
     for (int j = 0; j < ny; ++j) {
       for (int i = 0; i < nx; ++i) {
         const Vec<S, 3> p(S((i + 0.5) * dx), S((j + 0.5) * dx), S((k + 0.5) * dx));
-        const bool wall = i < 2 || i >= nx - 2 || j < 2 || j >= ny - 2 || k < 2;
+        const bool side = side_walls && (j < 2 || j >= ny - 2);
+        const bool wall = i < 2 || i >= nx - 2 || side || k < 2;
         if (wall) {
           init.boundary.push_back(p);
           init.boundary_density.push_back(S(sph_test::rho0 * (1.005 + 0.005 * u(rng))));

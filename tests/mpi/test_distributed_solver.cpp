@@ -6,7 +6,9 @@
 // water is given a drift of 1 m/s, so that particles migrate between ranks during the run.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <sph/distributed/mpi.hpp>
 #include <sph/distributed/partition.hpp>
 #include <sph/sph.hpp>
@@ -24,11 +26,31 @@ using sph_mpi_test::FloatDeltaXsph;
 using sph_mpi_test::Pair;
 using sph_test::Vec;
 
-/// Steps both for `steps` steps; half: model the half y < 0.12 m with a symmetry plane;
-/// rebalance: when the share cuts its cells again.
+/// The monitor's removals of two runs, record by record.
+bool same_exclusions(const std::vector<sph::Exclusion>& a, const std::vector<sph::Exclusion>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const auto& x, const auto& y) {
+    return x.time == y.time && x.step == y.step && x.check == y.check && x.particle == y.particle &&
+           x.value == y.value;
+  });
+}
+
+/// What a run of check_steps_bitwise adds to the plain tank.
+struct Variant {
+  bool half = false;                    ///< model the half y < 0.12 m with a symmetry plane
+  dist::RebalanceSettings rebalance{};  ///< when the share cuts its cells again
+  /// > 0: the monitor removes the fluid particles whose density leaves rho0 (1 +- band), up to
+  /// max_excluded
+  double band = 0;
+  std::size_t max_excluded = 0;
+  bool periodic_y = false;  ///< the tank's width is a period, without side walls
+};
+
+/// Steps both for `steps` steps.
 template <class P, class MakeComponents>
-void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
-                         dist::RebalanceSettings rebalance = {}) {
+void check_steps_bitwise(MakeComponents&& make, int steps, Variant variant = {}) {
+  const bool half = variant.half;
+  const auto rebalance = variant.rebalance;
+  const double band = variant.band;
   using S = typename P::Whole::scalar_type;
   const sph_test::SingleThread one_thread;
   const dist::Communicator comm;
@@ -36,7 +58,12 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
   const Vec<S, 3> hi(S(0.6), S(0.24), S(0.36));
   auto p = sph_test::parameters<S, 3>(n, S(0), S(1), S(9.81));
   p.domain.hi = hi;
-  auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
+  auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0, !variant.periodic_y);
+  if (band > 0) {
+    p.monitor.density_band = band;
+    p.monitor.max_excluded = variant.max_excluded;
+  }
+  if (variant.periodic_y) p.domain.periodic = {false, true, false};
   if (half) {
     p.symmetry_axis = 1;
     p.symmetry_position = S(0.12);
@@ -77,12 +104,15 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
   CHECK(share.counters().interactions == whole.counters().interactions);
   CHECK(share.counters().closest_approach == whole.counters().closest_approach);
   CHECK(share.counters().shift_sorts == whole.counters().shift_sorts);
+  CHECK(same_exclusions(share.exclusions(), whole.exclusions()));
+  if (band > 0) CHECK(whole.exclusions().size() > 0);
   if (comm.size() > 1) CHECK(comm.sum(std::uint64_t(migrated)) > 0);
   // with a threshold of 1 every step cuts again (the work is never exactly even)
   if (rebalance.above == 1.0 && comm.size() > 1) CHECK(share.partition().rebalances() >= steps - 1);
 
   // every own particle as in the single process
-  std::vector<std::size_t> index_of(whole.size());
+  // (ids run up to the scene's count: removed particles leave gaps)
+  std::vector<std::size_t> index_of(init.boundary.size() + init.fluid.size());
   for (std::size_t i = 0; i < whole.size(); ++i) index_of[whole.id(i)] = i;
   std::uint64_t compared = 0, differ = 0;
   for (std::size_t i = 0; i < share.size(); ++i) {
@@ -127,12 +157,12 @@ void check_steps_bitwise(MakeComponents&& make, int steps, bool half,
 TEST_CASE(
     "distributed solver: bit for bit one process (float, symplectic, artificial, delta-SPH, "
     "XSPH)") {
-  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 80, false);
+  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 80);
 }
 
 TEST_CASE(
     "distributed solver: bit for bit one process (double, predictor-corrector, laminar+SPS, MLS)") {
-  check_steps_bitwise<sph_mpi_test::DoublePcSpsMls>(sph_mpi_test::double_pc_sps_mls, 40, false);
+  check_steps_bitwise<sph_mpi_test::DoublePcSpsMls>(sph_mpi_test::double_pc_sps_mls, 40);
 }
 
 TEST_CASE("distributed solver: bit for bit one process with a symmetry plane (float, symplectic)") {
@@ -149,18 +179,19 @@ TEST_CASE("distributed solver: bit for bit one process with a symmetry plane (fl
                                                  sph::DynamicBoundary<S>(S(sph_test::rho0)),
                                                  sph::NoXsph{}};
       },
-      60, true);
+      60, {.half = true});
 }
 
 TEST_CASE("distributed solver: bit for bit one process while re-balancing at every step") {
-  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 40, true, {.above = 1.0});
+  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 40,
+                                      {.half = true, .rebalance = {.above = 1.0}});
 }
 
 TEST_CASE(
     "distributed solver: bit for bit one process with Verlet's history (double, re-balancing at "
     "every step)") {
-  check_steps_bitwise<sph_mpi_test::DoubleVerletDelta>(sph_mpi_test::double_verlet_delta, 60, false,
-                                                       {.above = 1.0});
+  check_steps_bitwise<sph_mpi_test::DoubleVerletDelta>(sph_mpi_test::double_verlet_delta, 60,
+                                                       {.rebalance = {.above = 1.0}});
 }
 
 TEST_CASE(
@@ -176,5 +207,50 @@ TEST_CASE(
             c.kernel,     c.eos,      c.viscosity, c.density,
             c.integrator, c.boundary, c.transport, sph::FickianShifting<S, 3>({.h = n.h})};
       },
-      80, false);
+      80);
+}
+
+TEST_CASE(
+    "distributed solver: the monitor removes the particles one process removes, in its order "
+    "(float, symplectic)") {
+  // a band of 0.6 %: some of the tank's fluid (densities perturbed by up to 0.5 %) leaves it
+  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 40,
+                                      {.band = 0.006, .max_excluded = 100000});
+}
+
+TEST_CASE(
+    "distributed solver: beyond the removals allowed, the run stops as one process stops, with "
+    "the same diagnosis") {
+  using P = FloatDeltaXsph;
+  using S = float;
+  const sph_test::SingleThread one_thread;
+  const dist::Communicator comm;
+  const auto n = coarse<S>();
+  const Vec<S, 3> hi(S(0.6), S(0.24), S(0.36));
+  auto p = sph_test::parameters<S, 3>(n, S(0), S(1), S(9.81));
+  p.domain.hi = hi;
+  p.monitor.density_band = 0.006;
+  p.monitor.max_excluded = 5;
+  const auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
+  P::Whole whole(float_symplectic_delta_xsph(n), p, init);
+  P::Share share(float_symplectic_delta_xsph(n), p, init, dist::MpiPartition<S, 3>(comm));
+  std::optional<sph::Diagnosis> whole_failed, share_failed;
+  for (int k = 0; k < 40 && !whole_failed; ++k) {
+    whole_failed = whole.step();
+    share_failed = share.step();
+    CHECK(bool(whole_failed) == bool(share_failed));
+  }
+  REQUIRE(whole_failed);
+  REQUIRE(share_failed);
+  CHECK(whole_failed->check == sph::FailureCheck::density_out_of_band);
+  CHECK(share_failed->message() == whole_failed->message());
+  CHECK(whole.exclusions().size() <= 5);
+  CHECK(same_exclusions(share.exclusions(), whole.exclusions()));
+}
+
+TEST_CASE(
+    "distributed solver: bit for bit one process with a periodic axis (float, symplectic, "
+    "re-balancing at every step)") {
+  check_steps_bitwise<FloatDeltaXsph>(float_symplectic_delta_xsph, 40,
+                                      {.rebalance = {.above = 1.0}, .periodic_y = true});
 }

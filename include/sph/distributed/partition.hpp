@@ -116,7 +116,7 @@ class MpiPartition {
 
   /// Refuses, by name, what the distributed run cannot do yet.
   template <class Sol>
-  void require_supported(const SolverParameters<S, D>& p) const {
+  void require_supported() const {
     using Integrator = std::remove_cvref_t<
         decltype(std::declval<const typename Sol::ComponentsType&>().integrator)>;
     static_assert(MigratableIntegrator<Integrator, S>,
@@ -125,8 +125,6 @@ class MpiPartition {
                   "Verlet)");
     static_assert(!Sol::uses_ghost_nodes,
                   "a distributed solver does not interpolate mDBC's ghost nodes yet");
-    require(p.monitor.max_excluded == 0, "monitor.max_excluded", p.monitor.max_excluded,
-            "must be 0 in a distributed run (removing particles is not distributed yet)");
   }
 
   /// The decomposition of whole's cells (the same on every rank: whole is) and this rank's
@@ -322,6 +320,35 @@ class MpiPartition {
   /// One verdict for all ranks: the diagnosis of the lowest rank whose monitor fired, or none.
   std::optional<Diagnosis> agree(std::optional<Diagnosis> mine) const {
     return agree_on_failure(comm_, std::move(mine));
+  }
+
+  /// The monitor's removals (MonitorSettings::max_excluded) decided over all ranks as one
+  /// process decides them (verdict.hpp). mine: this rank's verdict; excluded and marked: the
+  /// records and local indices of its own candidates; removable: removals the run may still
+  /// make; fluid: the run's fluid particles now (the last is never removed). Returns the verdict;
+  /// without one, excluded holds every rank's removals in one process's order, and marked this
+  /// rank's. Collective.
+  template <class Store>
+  std::optional<Diagnosis> agree_on_removals(std::optional<Diagnosis> mine,
+                                             std::vector<Exclusion>& excluded,
+                                             const std::vector<std::size_t>& marked, const Store& s,
+                                             const SolverParameters<S, D>& p, std::size_t removable,
+                                             std::size_t fluid) const {
+    return detail::agree_on_removals(comm_, std::move(mine), excluded, marked, s, key_, p.domain,
+                                     removable, fluid);
+  }
+
+  /// After the solver removed this rank's marked fluid particles (Store::remove_fluid, whose
+  /// full_order says which old particle each new index holds): the own marks and sort places
+  /// follow. The removed particles' halo copies go at the next redistribution.
+  template <class Store>
+  void after_removal(const Store& s) {
+    std::vector<char> owned(s.nb + s.nf);
+    std::vector<std::uint64_t> key(s.nf);
+    for (std::size_t i = 0; i < owned.size(); ++i) owned[i] = owned_[s.full_order[i]];
+    for (std::size_t k = 0; k < key.size(); ++k) key[k] = key_[s.full_order[s.nb + k] - s.nb];
+    owned_ = std::move(owned);
+    key_ = std::move(key);
   }
 
  private:

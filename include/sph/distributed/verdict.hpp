@@ -1,12 +1,18 @@
 #pragma once
 /// \file
 /// One verdict of the stability monitor for every rank of a distributed run: a run stops on all
-/// ranks at the same step, with the same diagnosis, when the monitor fired on any of them.
+/// ranks at the same step, with the same diagnosis, when the monitor fired on any of them; and
+/// one list of the particles it removes instead (MonitorSettings::max_excluded).
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <sph/distributed/mpi.hpp>
 #include <sph/solver/monitor.hpp>
+#include <string>
 #include <utility>
+#include <vector>
 
 namespace sph::distributed {
 
@@ -37,5 +43,76 @@ inline std::optional<Diagnosis> agree_on_failure(const Communicator& comm,
   out.particle = fixed.particle;
   return out;
 }
+
+namespace detail {
+
+/// A rank's candidate for removal, on its way to every rank: its place in one process's order
+/// (the fluid's sort place), the record, and where it is.
+struct RemovalCandidate {
+  std::uint64_t key;
+  Exclusion record;
+  int rank;
+  std::uint64_t index;  ///< local index on that rank
+};
+
+/// The removals of a step decided over all ranks as one process decides them. Each rank's check
+/// marked all its own candidates (excluded, marked: records and local indices; fluid_key: each
+/// local fluid particle's sort place). A failure on any rank is every rank's verdict (the lowest
+/// rank's). Otherwise the candidates, in one process's order, are removed while the run may
+/// still remove (removable) and keeps a fluid particle (fluid: the run's now); the first beyond
+/// is the verdict, diagnosed by its rank as one process diagnoses it. Without a verdict,
+/// excluded receives every rank's removals, in that order. Collective.
+template <class Store, class Domain>
+std::optional<Diagnosis> agree_on_removals(const Communicator& comm, std::optional<Diagnosis> mine,
+                                           std::vector<Exclusion>& excluded,
+                                           const std::vector<std::size_t>& marked, const Store& s,
+                                           std::span<const std::uint64_t> fluid_key,
+                                           const Domain& domain, std::size_t removable,
+                                           std::size_t fluid) {
+  if (auto verdict = agree_on_failure(comm, std::move(mine))) {
+    excluded.clear();
+    return verdict;
+  }
+  std::vector<RemovalCandidate> own;
+  for (std::size_t j = 0; j < marked.size(); ++j) {
+    own.push_back({fluid_key[marked[j] - s.nb], excluded[j], comm.rank(), marked[j]});
+  }
+  // every rank's candidates to every rank
+  std::vector<RemovalCandidate> sent;
+  std::vector<std::size_t> offsets(std::size_t(comm.size()) + 1, 0);
+  for (int q = 0; q < comm.size(); ++q) {
+    sent.insert(sent.end(), own.begin(), own.end());
+    offsets[std::size_t(q) + 1] = sent.size();
+  }
+  auto all = comm.exchange<RemovalCandidate>(sent, offsets);
+  std::sort(all.begin(), all.end(),
+            [](const RemovalCandidate& a, const RemovalCandidate& b) { return a.key < b.key; });
+  const std::size_t allowed = std::min(removable, fluid > 0 ? fluid - 1 : 0);
+  excluded.clear();
+  if (all.size() <= allowed) {
+    for (const auto& c : all) excluded.push_back(c.record);
+    return std::nullopt;
+  }
+  const RemovalCandidate& first_refused = all[allowed];
+  std::optional<Diagnosis> verdict;
+  if (first_refused.rank == comm.rank()) {
+    const Exclusion& e = first_refused.record;
+    std::string quantity = "density";
+    if (e.check == FailureCheck::left_domain) {
+      const std::size_t i = std::size_t(first_refused.index);
+      constexpr int D = int(Store::Vector::RowsAtCompileTime);
+      for (int d = D - 1; d >= 0; --d) {
+        const auto xd = s.x[std::size_t(d)][i];
+        if (!domain.periodic[std::size_t(d)] && (xd < domain.lo[d] || xd > domain.hi[d])) {
+          quantity = "position along axis " + std::to_string(d);
+        }
+      }
+    }
+    verdict = Diagnosis{e.time, e.step, e.check, e.particle, quantity, e.value};
+  }
+  return agree_on_failure(comm, std::move(verdict));
+}
+
+}  // namespace detail
 
 }  // namespace sph::distributed

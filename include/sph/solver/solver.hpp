@@ -116,7 +116,7 @@ requires(D == 2 || D == 3) class Solver {
     grid_ = CellGrid<S, D>(p_.domain, radius_ + skin_);
     mass_ = p_.rho0 * std::pow(p_.dx, S(D));
     if constexpr (distributed) {
-      part_.template require_supported<Solver>(p_);
+      part_.template require_supported<Solver>();
       s_.assign(part_.select(init, grid_), p_.rho0, uses_ghost_nodes);
       part_.assign_ids(s_);
     } else {
@@ -346,6 +346,15 @@ requires(D == 2 || D == 3) class Solver {
   /// fix the particle set and the grid.
   std::string signature() const;
 
+  /// Fluid particles of the run now (distributed: over every rank).
+  std::size_t fluid_now() const {
+    if constexpr (distributed) {
+      return part_.global_count() - part_.global_boundary_count() - exclusions_.size();
+    } else {
+      return s_.nf;
+    }
+  }
+
   /// True when flag holds on every rank (one process: flag). Collective.
   bool on_every_rank(bool flag) const { return !part_.any_rank(!flag); }
 
@@ -416,13 +425,28 @@ requires(D == 2 || D == 3) class Solver {
   /// MonitorSettings::max_excluded allows it (the integrator's history follows, the cell lists,
   /// the sorted positions and the ghosts are rebuilt).
   std::optional<Diagnosis> check(S dt) {
-    const detail::StepFacts<S> facts{time_, counters_.steps,   dt, closest_r2_, closest_particle_,
-                                     skin_, exclusions_.size()};
-    auto failure = detail::stability_check(s_, p_, facts, excluded_scratch_, marked_scratch_);
-    if constexpr (distributed) failure = part_.agree(std::move(failure));
+    // distributed: every candidate is marked here, and the limits are applied over all ranks
+    const std::size_t allowed = std::size_t(p_.monitor.max_excluded),
+                      removable = allowed > exclusions_.size() ? allowed - exclusions_.size() : 0;
+    const detail::StepFacts<S> facts{time_,
+                                     counters_.steps,
+                                     dt,
+                                     closest_r2_,
+                                     closest_particle_,
+                                     skin_,
+                                     distributed ? std::size_t(-1) : removable,
+                                     distributed ? std::size_t(-1) : fluid_now()};
+    auto failure = detail::stability_check(s_, p_, facts, excluded_scratch_, marked_scratch_,
+                                           [&](std::size_t i) { return part_.owned(i); });
+    if constexpr (distributed) {
+      failure = part_.agree_on_removals(std::move(failure), excluded_scratch_, marked_scratch_, s_,
+                                        p_, removable, fluid_now());
+    }
     if (failure) return failure;
-    if (!marked_scratch_.empty()) {
+    // (distributed: excluded holds every rank's removals, marked this rank's)
+    if (!excluded_scratch_.empty()) {
       s_.remove_fluid(marked_scratch_);
+      if constexpr (distributed) part_.after_removal(s_);
       c_.integrator.reorder(s_.full_order);
       sort_fluid();
       exclusions_.insert(exclusions_.end(), excluded_scratch_.begin(), excluded_scratch_.end());

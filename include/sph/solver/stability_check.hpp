@@ -24,16 +24,18 @@ struct StepFacts {
   S closest_r2;                  ///< smallest pair distance^2 at the last rate evaluation
   std::size_t closest_particle;  ///< the fluid particle that has it
   S skin;                        ///< the neighbour-search skin
-  std::size_t excluded_before;   ///< fluid particles removed in earlier steps
+  std::size_t removable;         ///< fluid particles this check may still remove
+  std::size_t fluid_count;       ///< fluid particles of the run (the last is never removed)
 };
 
-/// Runs the checks over store s. Returns the first failure; otherwise the fluid particles that
-/// failed the density band or left the domain and may be removed are in marked (increasing
-/// indices) and their records in excluded.
-template <class Store, std::floating_point S, int D>
+/// Runs the checks over the particles i of store s for which owned(i) (in a distributed run a
+/// rank's own; a halo copy is its owner's business). Returns the first failure; otherwise the
+/// fluid particles that failed the density band or left the domain and may be removed are in
+/// marked (increasing indices) and their records in excluded.
+template <class Store, std::floating_point S, int D, class Owned>
 std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<S, D>& p,
                                          const StepFacts<S>& f, std::vector<Exclusion>& excluded,
-                                         std::vector<std::size_t>& marked) {
+                                         std::vector<std::size_t>& marked, Owned&& owned) {
   const auto& m = p.monitor;
   auto fail = [&](FailureCheck what, std::size_t i, std::string quantity, double value) {
     return Diagnosis{f.time, f.step, what, s.id[i], std::move(quantity), value};
@@ -43,8 +45,8 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
   // True if particle i may be removed for this failure (then it is marked and recorded). The
   // last fluid particle is never removed: a run with no fluid left stops with its diagnosis.
   auto exclude = [&](FailureCheck what, std::size_t i, double value) {
-    if (f.excluded_before + excluded.size() >= m.max_excluded) return false;
-    if (excluded.size() + 1 >= s.nf) return false;
+    if (excluded.size() >= f.removable) return false;
+    if (excluded.size() + 1 >= f.fluid_count) return false;
     excluded.push_back(Exclusion{f.time, f.step, what, s.id[i], value});
     marked.push_back(i);
     return true;
@@ -54,6 +56,7 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
   S moved2 = 0;
   std::size_t farthest = s.nb;
   for (std::size_t i = 0; i < s.nb + s.nf; ++i) {
+    if (!owned(i)) continue;
     if (!std::isfinite(s.rho[i])) return fail(FailureCheck::non_finite, i, "density", s.rho[i]);
     bool removed = false;
     if (i < s.nb) {
