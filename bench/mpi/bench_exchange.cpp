@@ -187,30 +187,16 @@ class Silent : public benchmark::BenchmarkReporter {
 
 }  // namespace
 
-BENCHMARK(halo_build)
-    ->ArgName("dx_mm")
-    ->Arg(40)
-    ->Arg(30)
-    ->Arg(20)
-    ->Iterations(20)
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(halo_refresh)
-    ->ArgName("dx_mm")
-    ->Arg(40)
-    ->Arg(30)
-    ->Arg(20)
-    ->Iterations(20)
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(migrate)
-    ->ArgName("dx_mm")
-    ->Arg(40)
-    ->Arg(30)
-    ->Arg(20)
-    ->Iterations(20)
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
+/// Every benchmark: dx 0.04, 0.03 and 0.02 m, 20 iterations on every rank, the slowest rank's
+/// time.
+void on_marin(benchmark::internal::Benchmark* b) {
+  b->ArgName("dx_mm")->Arg(40)->Arg(30)->Arg(20)->Iterations(20)->UseManualTime()->Unit(
+      benchmark::kMillisecond);
+}
+
+BENCHMARK(halo_build)->Apply(on_marin);
+BENCHMARK(halo_refresh)->Apply(on_marin);
+BENCHMARK(migrate)->Apply(on_marin);
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);

@@ -67,6 +67,20 @@ sph_test::Numbers<S> coarse() {
   return n;
 }
 
+/// The tank of the tests: 0.6 x 0.24 x 0.36 m.
+template <class S>
+Vec<S, 3> tank_size() {
+  return Vec<S, 3>(S(0.6), S(0.24), S(0.36));
+}
+
+/// The solver parameters of the tests' tank at resolution n.
+template <class S>
+sph::SolverParameters<S, 3> tank_parameters(const sph_test::Numbers<S>& n) {
+  auto p = sph_test::parameters<S, 3>(n, S(0), S(1), S(9.81));
+  p.domain.hi = tank_size<S>();
+  return p;
+}
+
 /// float, symplectic, artificial viscosity, delta-SPH, XSPH: the composition of two cases.
 using FloatDeltaXsph = Pair<float, sph::ArtificialViscosity<float>, sph::DeltaSph<float>,
                             sph::Symplectic<float, 3>, sph::Xsph<float>>;

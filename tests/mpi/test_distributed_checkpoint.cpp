@@ -69,9 +69,8 @@ void check_checkpoints(MakeComponents&& make) {
   const sph_test::SingleThread one_thread;
   const dist::Communicator world;
   const auto n = sph_mpi_test::coarse<S>();
-  const Vec<S, 3> hi(S(0.6), S(0.24), S(0.36));
-  auto p = sph_test::parameters<S, 3>(n, S(0), S(1), S(9.81));
-  p.domain.hi = hi;
+  const Vec<S, 3> hi = sph_mpi_test::tank_size<S>();
+  auto p = sph_mpi_test::tank_parameters(n);
   const auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
 
   // one process, on every rank: the checkpoint at step 20 and the one at step 40

@@ -55,9 +55,8 @@ void check_steps_bitwise(MakeComponents&& make, int steps, Variant variant = {})
   const sph_test::SingleThread one_thread;
   const dist::Communicator comm;
   const auto n = coarse<S>();
-  const Vec<S, 3> hi(S(0.6), S(0.24), S(0.36));
-  auto p = sph_test::parameters<S, 3>(n, S(0), S(1), S(9.81));
-  p.domain.hi = hi;
+  const Vec<S, 3> hi = sph_mpi_test::tank_size<S>();
+  auto p = sph_mpi_test::tank_parameters(n);
   auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0, !variant.periodic_y);
   if (band > 0) {
     p.monitor.density_band = band;
@@ -226,9 +225,8 @@ TEST_CASE(
   const sph_test::SingleThread one_thread;
   const dist::Communicator comm;
   const auto n = coarse<S>();
-  const Vec<S, 3> hi(S(0.6), S(0.24), S(0.36));
-  auto p = sph_test::parameters<S, 3>(n, S(0), S(1), S(9.81));
-  p.domain.hi = hi;
+  const Vec<S, 3> hi = sph_mpi_test::tank_size<S>();
+  auto p = sph_mpi_test::tank_parameters(n);
   p.monitor.density_band = 0.006;
   p.monitor.max_excluded = 5;
   const auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
