@@ -77,6 +77,9 @@ std::optional<Diagnosis> agree_on_removals(const Communicator& comm, std::option
   for (std::size_t j = 0; j < marked.size(); ++j) {
     own.push_back({fluid_key[marked[j] - s.nb], excluded[j], comm.rank(), marked[j]});
   }
+  excluded.clear();
+  // (most steps have none: one reduction then, instead of an exchange)
+  if (comm.sum(std::uint64_t(own.size())) == 0) return std::nullopt;
   // every rank's candidates to every rank
   std::vector<RemovalCandidate> sent;
   std::vector<std::size_t> offsets(std::size_t(comm.size()) + 1, 0);
@@ -88,7 +91,6 @@ std::optional<Diagnosis> agree_on_removals(const Communicator& comm, std::option
   std::sort(all.begin(), all.end(),
             [](const RemovalCandidate& a, const RemovalCandidate& b) { return a.key < b.key; });
   const std::size_t allowed = std::min(removable, fluid > 0 ? fluid - 1 : 0);
-  excluded.clear();
   if (all.size() <= allowed) {
     for (const auto& c : all) excluded.push_back(c.record);
     return std::nullopt;

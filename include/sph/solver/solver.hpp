@@ -409,50 +409,13 @@ requires(D == 2 || D == 3) class Solver {
 
   /// Keeps what the fluid pass found for the time step and the monitor; closest_r2: the
   /// smallest pair distance^2 of the whole run (in a distributed run, over every rank).
-  void record(const detail::FluidPassResult<S>& r, S closest_r2) {
-    limits_.record(r, p_.h, c_.eos.sound_speed(p_.rho0), skin_);
-    closest_r2_ = r.r2_min;
-    closest_particle_ = r.closest;
-    const double closest_fraction = std::sqrt(double(closest_r2)) / double(p_.dx);
-    if (closest_fraction < counters_.closest_approach) {
-      counters_.closest_approach = closest_fraction;
-      counters_.closest_approach_time = time_;
-    }
-    counters_.interactions += r.pairs;
-  }
+  /// (solver_monitor.hpp)
+  void record(const detail::FluidPassResult<S>& r, S closest_r2);
 
   /// The stability monitor (stability_check.hpp); removes the fluid particles it marks while
   /// MonitorSettings::max_excluded allows it (the integrator's history follows, the cell lists,
-  /// the sorted positions and the ghosts are rebuilt).
-  std::optional<Diagnosis> check(S dt) {
-    // distributed: every candidate is marked here, and the limits are applied over all ranks
-    const std::size_t allowed = std::size_t(p_.monitor.max_excluded),
-                      removable = allowed > exclusions_.size() ? allowed - exclusions_.size() : 0;
-    const detail::StepFacts<S> facts{time_,
-                                     counters_.steps,
-                                     dt,
-                                     closest_r2_,
-                                     closest_particle_,
-                                     skin_,
-                                     distributed ? std::size_t(-1) : removable,
-                                     distributed ? std::size_t(-1) : fluid_now()};
-    auto failure = detail::stability_check(s_, p_, facts, excluded_scratch_, marked_scratch_,
-                                           [&](std::size_t i) { return part_.owned(i); });
-    if constexpr (distributed) {
-      failure = part_.agree_on_removals(std::move(failure), excluded_scratch_, marked_scratch_, s_,
-                                        p_, removable, fluid_now());
-    }
-    if (failure) return failure;
-    // (distributed: excluded holds every rank's removals, marked this rank's)
-    if (!excluded_scratch_.empty()) {
-      s_.remove_fluid(marked_scratch_);
-      if constexpr (distributed) part_.after_removal(s_);
-      c_.integrator.reorder(s_.full_order);
-      sort_fluid();
-      exclusions_.insert(exclusions_.end(), excluded_scratch_.begin(), excluded_scratch_.end());
-    }
-    return std::nullopt;
-  }
+  /// the sorted positions and the ghosts are rebuilt). (solver_monitor.hpp)
+  std::optional<Diagnosis> check(S dt);
 
   ComponentsType c_;
   SolverParameters<S, D> p_;
@@ -480,3 +443,4 @@ requires(D == 2 || D == 3) class Solver {
 }  // namespace sph
 
 #include <sph/solver/solver_checkpoint.hpp>
+#include <sph/solver/solver_monitor.hpp>
