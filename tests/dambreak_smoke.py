@@ -119,6 +119,44 @@ run_wall_factor = json.load(open(os.path.join(out_wall_factor, "run.json")))
 assert run_wall_factor["status"] == "completed", run_wall_factor["status"]
 assert run_wall_factor["composition"]["wall_factor"] == 0, run_wall_factor["composition"]
 assert run["composition"]["wall_factor"] == 1, run["composition"]
+# A sensor with a face (face_diameter) reads the area mean over it; run.json says so, and the
+# sensors without one read as before, bit for bit.
+face_scene = os.path.join(tempfile.mkdtemp(prefix="sph-smoke-face-"), "face.toml")
+with open(face_scene, "w") as f:
+    f.write(scene_text.replace("normal = [1.0, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]\nface_diameter = 0.04", 1)
+            .replace('file = "data/', 'file = "' + os.path.dirname(os.path.abspath(source_scene))
+                     + '/data/'))
+out_face = tempfile.mkdtemp(prefix="sph-smoke-face-out-")
+res = subprocess.run([exe, "--scene", face_scene, "--dx", "0.08", "--t-end", "0.05", "--out",
+                      out_face, "--no-progress", "--threads", "2"], capture_output=True, text=True)
+assert res.returncode == 0, f"face_diameter run: exit status {res.returncode}: {res.stderr}"
+run_face = json.load(open(os.path.join(out_face, "run.json")))
+assert run_face["sensor_reading"]["face_diameter"]["P1"] == 0.04, run_face["sensor_reading"]
+assert run_face["sensor_reading"]["face_diameter"]["P2"] == 0, run_face["sensor_reading"]
+assert run["sensor_reading"]["face_diameter"]["P1"] == 0, run["sensor_reading"]
+assert open(os.path.join(out, "gauges.csv")).read() == open(os.path.join(out_face, "gauges.csv")).read()
+def without_p1(folder):
+    lines = open(os.path.join(folder, "pressure.csv")).read().splitlines()
+    return [line.split(",")[:1] + line.split(",")[2:] for line in lines]
+assert without_p1(out_face) == without_p1(out), "t and P2-P8 as before"
+# A study with --twins runs each case and then its stabilised twin (the same composition plus
+# Fickian shifting), and study.csv says which is which.
+out_study = tempfile.mkdtemp(prefix="sph-smoke-study-")
+res = subprocess.run([exe, "study", "--cases", "9", "--twins", "--dx-list", "0.08", "--t-end",
+                      "0.02", "--half", "--out", out_study, "--no-progress", "--threads", "2"],
+                     capture_output=True, text=True)
+assert res.returncode == 0, f"twin study: exit status {res.returncode}: {res.stderr}"
+with open(os.path.join(out_study, "study.csv")) as f:
+    study_rows = list(csv.DictReader(f))
+assert [(r["case"], r["shifting"]) for r in study_rows] == [("9", "none"), ("9", "fickian")], \
+    study_rows
+for r in study_rows:
+    assert r["status"] == "completed" and r["integrator"] == "symplectic", r
+    assert r["filter"] == "none" and r["viscosity"] == "artificial" and r["kernel"] == "wendland", r
+    assert float(r["alpha"]) == 0.1 and float(r["c0"]) > 0, r
+    composition = json.load(open(os.path.join(r["out"], "run.json")))["composition"]
+    assert composition["shifting"] == r["shifting"], composition
+assert study_rows[1]["out"].endswith("case9_twin"), study_rows[1]["out"]
 # Bad options: exit status 2 and a message naming the option and the allowed range.
 bad = [(["--dx", "0"], "--dx", "[0.005, 0.2]"), (["--dx", "abc"], "--dx", "metres"),
        (["--case", "14"], "--case", "1..13"), (["--case", "2.5"], "--case", "1..13"),
@@ -135,4 +173,4 @@ for args, name, allowed in bad:
     assert name in r.stderr and allowed in r.stderr, f"{args}: message {r.stderr!r}"
 help_text = subprocess.run([exe, "--help"], capture_output=True, text=True)
 assert help_text.returncode == 0 and "--half" in help_text.stdout and "--case" in help_text.stdout
-print("dambreak smoke: 5 passed, 0 failed")
+print("dambreak smoke: 6 passed, 0 failed")

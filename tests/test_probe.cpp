@@ -1,11 +1,13 @@
 /// Probes (include/sph/probe/): Shepard interpolation and the kernel sum on a lattice, the
-/// water height at a gauge in still water, the pressure at a wall sensor.
+/// water height at a gauge in still water, the pressure at a wall sensor (at a point and
+/// averaged over its face).
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <optional>
 #include <sph/sph.hpp>
 #include <string>
+#include <type_traits>
 
 namespace {
 
@@ -119,4 +121,60 @@ TEST_CASE("probe: a floor sensor under still water reads the hydrostatic pressur
   CHECK_THROWS_WITH_AS(
       sph::wall_pressure(s, sph::Vec<double, D>(0.2, 0.0), up, {.min_kernel_sum = 2}),
       "sph: min_kernel_sum = 2: must be in [0, 1]", sph::invalid_argument);
+}
+
+TEST_CASE("probe: a sensor's face, its points and their shares") {
+  for (const double d : {0.009, 0.05, 0.2}) {
+    const auto check = [&](const auto& points, const auto& n, double second_moment,
+                           double tolerance) {
+      double total = 0, r2 = 0;
+      std::decay_t<decltype(n)> first = std::decay_t<decltype(n)>::Zero();
+      for (const auto& p : points) {
+        CHECK(p.weight > 0);
+        CHECK(std::abs(p.offset.dot(n)) < 1e-15);       // in the face's plane
+        CHECK(p.offset.norm() <= d / 2 * (1 + 1e-12));  // on the face
+        total += p.weight;
+        first += p.weight * p.offset;
+        r2 += p.weight * p.offset.squaredNorm();
+      }
+      CHECK(total == doctest::Approx(1).epsilon(1e-12));
+      CHECK(first.norm() < 1e-15);  // a linear field averages to its value at the centre
+      if (second_moment > 0) CHECK(r2 == doctest::Approx(second_moment).epsilon(tolerance));
+    };
+    const sph::Vec<double, 2> n2 = sph::Vec<double, 2>(0.6, 0.8);
+    check(sph::detail::face_points<2>(n2, d, h), n2, 0, 0);
+    // A disc's mean of r^2 is (d/2)^2 / 2; the points have it to 1 / (16 R^4), R >= 2.
+    for (const sph::Vec<double, 3>& n3 :
+         {sph::Vec<double, 3>(1, 0, 0), sph::Vec<double, 3>(0, 0, 1),
+          sph::Vec<double, 3>(sph::Vec<double, 3>(1, 2, 2) / 3)}) {
+      const int rings = std::max(2, int(std::ceil(d / h)));
+      const auto points = sph::detail::face_points<3>(n3, d, h);
+      CHECK(points.size() == std::size_t(1 + 3 * rings * (rings + 1)));
+      check(points, n3, d * d / 8, 1.0 / (16.0 * std::pow(rings, 4)));
+    }
+  }
+}
+
+TEST_CASE("probe: a sensor with a face reads the area mean of the pressure over it") {
+  const S H = 0.3;
+  const Sol s = still_water(0.4, 0.8, H);
+  const sph::Vec<double, D> right(1, 0);
+  const double d = 0.1;
+  // On the side wall x = 0, a face wholly under water: the hydrostatic pressure is linear over
+  // it, so its mean is the pressure at the centre, rho0 g (H - z), within 1 %.
+  const sph::Vec<double, D> mid(0, H / 2);
+  const double face = sph::wall_pressure(s, mid, right, {.face_diameter = d});
+  CHECK(face == doctest::Approx(rho0 * g * H / 2).epsilon(0.01));
+  CHECK(face == doctest::Approx(sph::wall_pressure(s, mid, right)).epsilon(2e-3));
+  // A face centred on the free surface, half wet: the mean over it of rho0 g (H - z) where wet
+  // and 0 where dry is rho0 g d / 8, within 5 % (the Shepard pressure in the last smoothing
+  // length under the surface is hydrostatic to a few per cent); the point at its centre is dry.
+  // Averaging over the wet points alone would read twice that.
+  const sph::Vec<double, D> surface(0, H);
+  const double half_wet = sph::wall_pressure(s, surface, right, {.face_diameter = d});
+  CHECK(half_wet == doctest::Approx(rho0 * g * d / 8).epsilon(0.05));
+  CHECK(sph::wall_pressure(s, surface, right) == 0);
+  CHECK_THROWS_WITH_AS(sph::wall_pressure(s, mid, right, {.face_diameter = -0.01}),
+                       "sph: sensor face_diameter = -0.01: must be in [0, 1]",
+                       sph::invalid_argument);
 }

@@ -62,7 +62,7 @@ inline std::vector<Given> parse_command_line(const std::vector<std::string>& arg
   std::vector<std::string> flags{"-h,--help", "--version", "--half", "--no-progress"};
   if (is_study) {
     valued.insert(valued.end(), {"--dx-list", "--cases"});
-    flags.push_back("--with-delta");
+    flags.insert(flags.end(), {"--with-delta", "--twins"});
   }
   std::set<const CLI::Option*> is_flag;
   for (const auto& name : valued) {

@@ -41,7 +41,7 @@ using dambreak::parse_command_line;
 using dambreak::RunResult;
 
 constexpr const char* usage = R"(usage: sph-dambreak [options]
-       sph-dambreak study [options] [--dx-list A,B,...] [--cases N,M,...] [--with-delta]
+       sph-dambreak study [options] [--dx-list A,B,...] [--cases N,M,...] [--with-delta] [--twins]
        sph-dambreak stability [options]
 
 MARIN dam break with a box obstacle (Kleefsman et al. 2005), weakly compressible SPH.
@@ -115,6 +115,8 @@ Study options:
   --dx-list A,B,...   spacings to run every case at              [0.04]
   --cases N,M,...     the seed paper's cases to run, each in 1..12 [1,...,12]
   --with-delta        also run the delta-SPH variant of each (integrator, viscosity)
+  --twins             after each case, its stabilised twin: the same integrator, filter,
+                      viscosity and kernel, plus Fickian shifting (folder caseN_twin)
 stability: for each of the 12 cases, the largest Courant number in [0.05, 1] for which a
   run of --t-end seconds (default 1) completes without the monitor firing, by bisection
   (6 halvings); writes stability.csv and stability.md in --out.
@@ -178,7 +180,7 @@ int main(int argc, char** argv) {
   dambreak::MpiSession mpi(argc, argv);
 #endif
   Options o;
-  bool with_delta = false;
+  dambreak::StudyVariants variants;
   std::vector<double> dxs{0.04};
   std::vector<int> cases{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -319,7 +321,9 @@ int main(int argc, char** argv) {
       }
       if (cases.empty()) bad(a, v, "must list at least one case");
     } else if (a == "--with-delta") {
-      with_delta = true;
+      variants.delta = true;
+    } else if (a == "--twins") {
+      variants.twins = true;
     }  // --scene and --resume were applied above
   }
 #ifdef SPH_DAMBREAK_MPI
@@ -347,6 +351,10 @@ int main(int argc, char** argv) {
         "needs --kernel cubic (SPHysics' set-up, the composition sph-dambreak has; the library "
         "composes sph::TensileCorrection with any kernel)");
   }
+  if (variants.twins && (o.shifting != "none" || o.kernel != "wendland")) {
+    bad("--twins", o.shifting != "none" ? "--shifting " + o.shifting : "--kernel " + o.kernel,
+        "adds Fickian shifting to each case, which needs --kernel wendland and no --shifting");
+  }
   if (o.boundary == "mdbc" && (is_study || is_stability)) {
     bad("--boundary", o.boundary,
         "runs single cases only (study and stability run the paper's cases, with dbc)");
@@ -369,7 +377,7 @@ int main(int argc, char** argv) {
   mpi.speak();
 #endif
   try {
-    if (is_study) return dambreak::study(o, dxs, cases, with_delta);
+    if (is_study) return dambreak::study(o, dxs, cases, variants);
     if (is_stability) return dambreak::stability(o);
     const RunResult r = dambreak::run(o);
     dambreak::print_result(o, r);

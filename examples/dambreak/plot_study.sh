@@ -18,6 +18,7 @@ grep -v '^#' "$measured" | tail -n +2 | tr ',' ' ' > "$tmp/measured.dat"
 # One chart per run that has outputs.
 tail -n +2 "$dir/study.csv" | while IFS=, read -r case integ filt visc dx n status tfail wall rate e2 e4 rest; do
   out=${rest##*,}
+  extra=$(echo "$rest" | awk -F, 'NF > 6 && $7 != "none" { print " + " $7 " shifting" }')
   [ -f "$out/gauges.csv" ] || continue
   name="dx${dx}_$(basename "$out")"
   tail -n +2 "$out/gauges.csv" | tr ',' ' ' > "$tmp/g.dat"
@@ -25,7 +26,7 @@ tail -n +2 "$dir/study.csv" | while IFS=, read -r case integ filt visc dx n stat
   gnuplot <<GP
 set terminal png size 1200,900
 set output "$dir/charts/gauges_${name}.png"
-set multiplot layout 3,1 title "case ${case}: ${integ} + ${filt} + ${visc}, dx = ${dx} m, ${status}"
+set multiplot layout 3,1 title "case ${case}: ${integ} + ${filt} + ${visc}${extra}, dx = ${dx} m, ${status}"
 set xrange [0:6]
 set key top right
 set ylabel "H2 [m]"
@@ -43,7 +44,9 @@ done
 # Speed against accuracy: x = error, y = wall time; the Pareto front (no run both faster and
 # more accurate) joined.
 awk -F, 'NR > 1 && $11 != "null" && $12 != "null" {
-  err = ($11 + $12) / 2; label = ($1 == 0 ? $2 "+" $3 "+" $4 : "case " $1) " dx " $5;
+  err = ($11 + $12) / 2; label = ($1 == 0 ? $2 "+" $3 "+" $4 : "case " $1);
+  if (NF > 18 && $19 != "none") label = label " + " $19 " shifting";
+  label = label " dx " $5;
   if ($7 != "completed") label = label " (unstable)";
   printf "%.6f %.3f %s \"%s\"\n", err, $9, ($7 == "completed" ? 1 : 2), label }' "$dir/study.csv" |
   sort -g > "$tmp/points.dat"

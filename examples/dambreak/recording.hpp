@@ -142,8 +142,10 @@ class Recorder {
     for (std::size_t k = 0; k < sensors_.size(); ++k) {
       const Point& x = sensors_[k].position;
       const Point& n = sensors_[k].normal;
+      sph::WallPressureSettings reading = sensor_reading_;
+      reading.face_diameter = sensors_[k].face_diameter;
       const double pk = sph::wall_pressure(s, Eigen::Vector3d(x[0], x[1], x[2]),
-                                           Eigen::Vector3d(n[0], n[1], n[2]), sensor_reading_);
+                                           Eigen::Vector3d(n[0], n[1], n[2]), reading);
       pressure_file_ << ',' << pk;
       pressures_.columns[k].push_back(pk);
     }

@@ -94,12 +94,16 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
                         {"scalar", "float"},
                         {"half", o.half}};
   const sph::WallPressureSettings sensor;  // what recording.hpp reads the sensors with
+  nlohmann::ordered_json faces = nlohmann::ordered_json::object();
+  for (const auto& sn : o.scene.sensors) faces[sn.name] = sn.face_diameter;
   run["sensor_reading"] = {
       {"method",
        "Shepard interpolation of the fluid pressure at offset_h smoothing lengths from the face "
-       "along its normal (sph::wall_pressure); 0 where the kernel sum is below min_kernel_sum"},
+       "along its normal (sph::wall_pressure); 0 where the kernel sum is below min_kernel_sum; "
+       "with a face_diameter above 0, the area mean of such readings over the sensor's face"},
       {"offset_h", sensor.offset_h},
-      {"min_kernel_sum", sensor.min_kernel_sum}};
+      {"min_kernel_sum", sensor.min_kernel_sum},
+      {"face_diameter", faces}};
   run["dx"] = json_number(r.dx);
   run["h"] = json_number(r.h);
   run["c0"] = json_number(r.c0);

@@ -40,8 +40,9 @@ struct Gauge {
 
 struct Sensor {
   std::string name;
-  Point position{};  // on a wall or obstacle face [m]
-  Point normal{};    // unit normal pointing into the water
+  Point position{};          // on a wall or obstacle face [m]
+  Point normal{};            // unit normal pointing into the water
+  double face_diameter = 0;  // transducer face [m] read as an area mean; 0: the point
 };
 
 /// A dam-break scene: an open-top tank with dynamic-boundary walls, a column of water at rest,
@@ -113,6 +114,7 @@ struct Scene {
       os << "sensor " << s.name << ' ';
       pt(s.position);
       pt(s.normal);
+      if (s.face_diameter > 0) os << "face " << s.face_diameter << ';';
     }
     // The measured file only enters the metrics, so --measured may point elsewhere on resume.
     os << "measured";
@@ -363,6 +365,8 @@ inline Scene parse_scene(std::string_view text, const std::string& path) {
                                    sn.normal[2] * sn.normal[2]);
       if (!(len > 0)) t.fail("normal", show_point(sn.normal), "must not be zero");
       for (auto& c : sn.normal) c /= len;
+      sn.face_diameter = t.number("face_diameter", 0, false, 0, 0.05, false,
+                                  "must be a diameter in [0, 0.05] m (0: the point)");
       t.no_other_keys();
       s.sensors.push_back(sn);
     }

@@ -1,6 +1,6 @@
 #pragma once
-// The dam-break studies over many runs: every case (and the delta-SPH variants) at several
-// spacings, and the largest stable Courant number of each case.
+// The dam-break studies over many runs: every case (with its stabilised twin, and the delta-SPH
+// variants) at several spacings, and the largest stable Courant number of each case.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,11 +17,25 @@
 
 namespace dambreak {
 
-/// Runs the seed paper's cases (and, with_delta, the delta-SPH variant of each integrator and
-/// viscosity) at every spacing of dxs; writes study.csv and study.md in base.out, a folder per
-/// run below it. Returns the exit status: 0, or 4 when a signal interrupted a run.
+/// The runs a study adds to the seed paper's cases.
+struct StudyVariants {
+  bool delta = false;  // the delta-SPH variant of each integrator and viscosity
+  bool twins = false;  // each case's stabilised twin, after the case
+};
+
+/// The stabilised twin of a case: the same integrator, filter, viscosity and kernel, with
+/// Fickian shifting (Lind et al. 2012; solver.md 2.6a), which keeps the particles evenly spaced
+/// where the paper's set-up lets them clump or tear (docs/validation.md, "Stabilised twins").
+inline Options stabilised_twin(Options o) {
+  o.shifting = "fickian";
+  return o;
+}
+
+/// Runs the seed paper's cases (and the variants asked for) at every spacing of dxs; writes
+/// study.csv and study.md in base.out, a folder per run below it. Returns the exit status: 0,
+/// or 4 when a signal interrupted a run.
 inline int study(Options base, const std::vector<double>& dxs, const std::vector<int>& cases,
-                 bool with_delta) {
+                 StudyVariants variants) {
   namespace fs = std::filesystem;
   const std::string root = base.out;
   examples::create_output_folder(root);
@@ -29,18 +43,28 @@ inline int study(Options base, const std::vector<double>& dxs, const std::vector
   std::ofstream md(fs::path(root) / "study.md");
   csv << "case,integrator,filter,viscosity,dx,particles,status,failure_time,wall_seconds,"
          "particle_steps_per_second,nrmse_h2,nrmse_h4,h2_arrival,p1_peak,p1_peak_time,"
-         "p1_arrival,closest_approach_over_dx,out\n";
+         "p1_arrival,closest_approach_over_dx,kernel,shifting,tensile,alpha,wall_factor,xsph,c0,"
+         "h4_return_bore,h2_second_bore,p1_peak_10ms,out\n";
   md << "| case | composition | dx | particles | status (t fail) | wall s | particle-steps/s | "
-        "NRMSE H2 | NRMSE H4 | H2>2cm s | P1 peak Pa | P1 peak s | P1>1kPa s | closest/dx |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "NRMSE H2 | NRMSE H4 | H2>2cm s | H4 bore s | H2 2nd bore s | P1 peak Pa | P1 peak s | "
+        "P1>1kPa s | closest/dx |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  // A run of the study: its options, its name in the case column and its folder.
+  struct StudyRun {
+    Options options;
+    std::string label, folder;
+  };
   for (double dx : dxs) {
-    std::vector<Options> runs;
+    std::vector<StudyRun> runs;
     for (int n : cases) {
       Options o = base;
       apply_case(o, n);
-      runs.push_back(o);
+      const std::string name = std::to_string(n);
+      runs.push_back({o, name, "case" + name});
+      if (variants.twins)
+        runs.push_back({stabilised_twin(o), name + " twin", "case" + name + "_twin"});
     }
-    if (with_delta) {
+    if (variants.delta) {
       for (const char* integ : {"predictor-corrector", "verlet", "symplectic"}) {
         for (const char* visc : {"artificial", "laminar+sps"}) {
           Options o = base;
@@ -48,17 +72,16 @@ inline int study(Options base, const std::vector<double>& dxs, const std::vector
           o.integrator = integ;
           o.filter = "delta-sph";
           o.viscosity = visc;
-          runs.push_back(o);
+          runs.push_back({o, "-",
+                          o.integrator + "_" + o.filter + "_" +
+                              (o.viscosity == "artificial" ? "art" : "sps")});
         }
       }
     }
-    for (auto& o : runs) {
+    for (auto& [o, label, folder] : runs) {
       o.dx = dx;
       std::ostringstream dir;
-      dir << root << "/dx" << dx << "/"
-          << (o.case_number ? "case" + std::to_string(o.case_number)
-                            : o.integrator + "_" + o.filter + "_" +
-                                  (o.viscosity == "artificial" ? "art" : "sps"));
+      dir << root << "/dx" << dx << "/" << folder;
       o.out = dir.str();
       std::cerr << "[study] dx = " << dx << ": " << composition_name(o) << "\n";
       const RunResult r = run(o);
@@ -70,17 +93,19 @@ inline int study(Options base, const std::vector<double>& dxs, const std::vector
           << ',' << r.wall_seconds << ',' << r.particle_steps_per_second << ',' << num(m.nrmse_h2)
           << ',' << num(m.nrmse_h4) << ',' << num(m.h2_arrival) << ',' << num(m.p1_peak) << ','
           << num(m.p1_peak_time) << ',' << num(m.p1_arrival) << ',' << num(r.closest_approach)
-          << ',' << o.out << '\n';
+          << ',' << o.kernel << ',' << o.shifting << ',' << o.tensile << ',' << num(o.alpha) << ','
+          << num(o.wall_factor) << ',' << num(o.xsph) << ',' << num(r.c0) << ',' << num(m.h4_return)
+          << ',' << num(m.h2_second) << ',' << num(m.p1_peak_10ms) << ',' << o.out << '\n';
       csv.flush();
       std::ostringstream status;
       status << r.status;
       if (r.status != "completed") status << " (" << r.failure_time << " s)";
       if (!r.exclusions.empty()) status << ", " << r.exclusions.size() << " particles removed";
-      md << "| " << (o.case_number ? std::to_string(o.case_number) : "-") << " | "
-         << composition_name(o) << " | " << dx << " | " << r.fluid + r.boundary << " | "
-         << status.str() << " | " << std::setprecision(4) << r.wall_seconds << " | "
-         << std::setprecision(3) << r.particle_steps_per_second << " | " << num(m.nrmse_h2) << " | "
-         << num(m.nrmse_h4) << " | " << num(m.h2_arrival) << " | " << num(m.p1_peak) << " | "
+      md << "| " << label << " | " << composition_name(o) << " | " << dx << " | "
+         << r.fluid + r.boundary << " | " << status.str() << " | " << std::setprecision(4)
+         << r.wall_seconds << " | " << std::setprecision(3) << r.particle_steps_per_second << " | "
+         << num(m.nrmse_h2) << " | " << num(m.nrmse_h4) << " | " << num(m.h2_arrival) << " | "
+         << num(m.h4_return) << " | " << num(m.h2_second) << " | " << num(m.p1_peak) << " | "
          << num(m.p1_peak_time) << " | " << num(m.p1_arrival) << " | " << num(r.closest_approach)
          << " |\n";
       md.flush();
