@@ -84,16 +84,24 @@ source_scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "e
                             "dambreak", "marin.toml")
 scene_text = open(source_scene).read()
 assert "wall_layers = 2\n" in scene_text and 'file = "data/' in scene_text
-low_walls = os.path.join(tempfile.mkdtemp(prefix="sph-smoke-walls-"), "low_walls.toml")
-with open(low_walls, "w") as f:
-    f.write(scene_text.replace("wall_layers = 2\n", "wall_layers = 2\nwall_height = 0.8\n")
-            .replace('file = "data/', 'file = "' + os.path.dirname(os.path.abspath(source_scene))
-                     + '/data/'))
-out_walls = tempfile.mkdtemp(prefix="sph-smoke-walls-out-")
-res = subprocess.run([exe, "--scene", low_walls, "--dx", "0.08", "--t-end", "0.05", "--out",
-                      out_walls, "--no-progress", "--threads", "2"], capture_output=True, text=True)
-assert res.returncode == 0, f"wall_height run: exit status {res.returncode}: {res.stderr}"
-run_walls = json.load(open(os.path.join(out_walls, "run.json")))
+
+
+def run_scene(name, text):
+    """Runs the smoke run on a scene file of the given text (its measured file the bundled one);
+    returns the output folder and its run.json."""
+    path = os.path.join(tempfile.mkdtemp(prefix=f"sph-smoke-{name}-"), name + ".toml")
+    with open(path, "w") as f:
+        f.write(text.replace('file = "data/', 'file = "' +
+                             os.path.dirname(os.path.abspath(source_scene)) + '/data/'))
+    folder = tempfile.mkdtemp(prefix=f"sph-smoke-{name}-out-")
+    res = subprocess.run([exe, "--scene", path, "--dx", "0.08", "--t-end", "0.05", "--out",
+                          folder, "--no-progress", "--threads", "2"], capture_output=True, text=True)
+    assert res.returncode == 0, f"{name} run: exit status {res.returncode}: {res.stderr}"
+    return folder, json.load(open(os.path.join(folder, "run.json")))
+
+
+out_walls, run_walls = run_scene(
+    "low_walls", scene_text.replace("wall_layers = 2\n", "wall_layers = 2\nwall_height = 0.8\n"))
 assert run_walls["particles"]["fluid"] == run["particles"]["fluid"]
 assert run_walls["particles"]["boundary"] < run["particles"]["boundary"], "rows above 0.8 m left out"
 for name in ["gauges.csv", "pressure.csv"]:
@@ -121,23 +129,20 @@ assert run_wall_factor["composition"]["wall_factor"] == 0, run_wall_factor["comp
 assert run["composition"]["wall_factor"] == 1, run["composition"]
 # A sensor with a face (face_diameter) reads the area mean over it; run.json says so, and the
 # sensors without one read as before, bit for bit.
-face_scene = os.path.join(tempfile.mkdtemp(prefix="sph-smoke-face-"), "face.toml")
-with open(face_scene, "w") as f:
-    f.write(scene_text.replace("normal = [1.0, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]\nface_diameter = 0.04", 1)
-            .replace('file = "data/', 'file = "' + os.path.dirname(os.path.abspath(source_scene))
-                     + '/data/'))
-out_face = tempfile.mkdtemp(prefix="sph-smoke-face-out-")
-res = subprocess.run([exe, "--scene", face_scene, "--dx", "0.08", "--t-end", "0.05", "--out",
-                      out_face, "--no-progress", "--threads", "2"], capture_output=True, text=True)
-assert res.returncode == 0, f"face_diameter run: exit status {res.returncode}: {res.stderr}"
-run_face = json.load(open(os.path.join(out_face, "run.json")))
+out_face, run_face = run_scene(
+    "face", scene_text.replace("normal = [1.0, 0.0, 0.0]",
+                               "normal = [1.0, 0.0, 0.0]\nface_diameter = 0.04", 1))
 assert run_face["sensor_reading"]["face_diameter"]["P1"] == 0.04, run_face["sensor_reading"]
 assert run_face["sensor_reading"]["face_diameter"]["P2"] == 0, run_face["sensor_reading"]
 assert run["sensor_reading"]["face_diameter"]["P1"] == 0, run["sensor_reading"]
 assert open(os.path.join(out, "gauges.csv")).read() == open(os.path.join(out_face, "gauges.csv")).read()
+
+
 def without_p1(folder):
     lines = open(os.path.join(folder, "pressure.csv")).read().splitlines()
     return [line.split(",")[:1] + line.split(",")[2:] for line in lines]
+
+
 assert without_p1(out_face) == without_p1(out), "t and P2-P8 as before"
 # A study with --twins runs each case and then its stabilised twin (the same composition plus
 # Fickian shifting), and study.csv says which is which.
