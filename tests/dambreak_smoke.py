@@ -144,24 +144,28 @@ def without_p1(folder):
 
 
 assert without_p1(out_face) == without_p1(out), "t and P2-P8 as before"
-# A study with --twins runs each case and then its stabilised twin (the same composition plus
-# Fickian shifting), and study.csv says which is which.
+# A study with --twins runs each case and then its stabilised twin: the same composition plus
+# Fickian shifting, and delta-SPH where laminar+SPS has no filter; study.csv says which is which.
 out_study = tempfile.mkdtemp(prefix="sph-smoke-study-")
-res = subprocess.run([exe, "study", "--cases", "9", "--twins", "--dx-list", "0.08", "--t-end",
+res = subprocess.run([exe, "study", "--cases", "9,2", "--twins", "--dx-list", "0.08", "--t-end",
                       "0.02", "--half", "--out", out_study, "--no-progress", "--threads", "2"],
                      capture_output=True, text=True)
 assert res.returncode == 0, f"twin study: exit status {res.returncode}: {res.stderr}"
 with open(os.path.join(out_study, "study.csv")) as f:
     study_rows = list(csv.DictReader(f))
-assert [(r["case"], r["shifting"]) for r in study_rows] == [("9", "none"), ("9", "fickian")], \
-    study_rows
+composed = [(r["case"], r["integrator"], r["filter"], r["viscosity"], r["shifting"])
+            for r in study_rows]
+assert composed == [("9", "symplectic", "none", "artificial", "none"),
+                    ("9", "symplectic", "none", "artificial", "fickian"),
+                    ("2", "predictor-corrector", "none", "laminar+sps", "none"),
+                    ("2", "predictor-corrector", "delta-sph", "laminar+sps", "fickian")], composed
 for r in study_rows:
-    assert r["status"] == "completed" and r["integrator"] == "symplectic", r
-    assert r["filter"] == "none" and r["viscosity"] == "artificial" and r["kernel"] == "wendland", r
+    assert r["status"] == "completed" and r["kernel"] == "wendland", r
     assert float(r["alpha"]) == 0.1 and float(r["c0"]) > 0, r
     composition = json.load(open(os.path.join(r["out"], "run.json")))["composition"]
     assert composition["shifting"] == r["shifting"], composition
-assert study_rows[1]["out"].endswith("case9_twin"), study_rows[1]["out"]
+assert [os.path.basename(r["out"]) for r in study_rows] == ["case9", "case9_twin", "case2",
+                                                            "case2_twin"], study_rows
 # Bad options: exit status 2 and a message naming the option and the allowed range.
 bad = [(["--dx", "0"], "--dx", "[0.005, 0.2]"), (["--dx", "abc"], "--dx", "metres"),
        (["--case", "14"], "--case", "1..13"), (["--case", "2.5"], "--case", "1..13"),

@@ -116,7 +116,9 @@ Study options:
   --cases N,M,...     the seed paper's cases to run, each in 1..12 [1,...,12]
   --with-delta        also run the delta-SPH variant of each (integrator, viscosity)
   --twins             after each case, its stabilised twin: the same integrator, filter,
-                      viscosity and kernel, plus Fickian shifting (folder caseN_twin)
+                      viscosity and kernel, plus Fickian shifting, and delta-SPH in place
+                      of the missing filter of laminar+sps without one (cases 2, 6, 10);
+                      folder caseN_twin
 stability: for each of the 12 cases, the largest Courant number in [0.05, 1] for which a
   run of --t-end seconds (default 1) completes without the monitor firing, by bisection
   (6 halvings); writes stability.csv and stability.md in --out.

@@ -25,9 +25,14 @@ struct StudyVariants {
 
 /// The stabilised twin of a case: the same integrator, filter, viscosity and kernel, with
 /// Fickian shifting (Lind et al. 2012; solver.md 2.6a), which keeps the particles evenly spaced
-/// where the paper's set-up lets them clump or tear (docs/validation.md, "Stabilised twins").
+/// where the paper's set-up lets them clump or tear; and where the case has nothing that damps
+/// the acoustic noise of the weakly compressible fluid (laminar+SPS without a filter: no
+/// artificial viscosity, no density filter), the delta-SPH diffusion term (Molteni & Colagrossi
+/// 2009) in place of the missing filter: with shifting alone the predictor-corrector and Verlet
+/// ones still tear within 0.9 s (docs/validation.md, "Stabilised twins").
 inline Options stabilised_twin(Options o) {
   o.shifting = "fickian";
+  if (o.filter == "none" && o.viscosity != "artificial") o.filter = "delta-sph";
   return o;
 }
 
