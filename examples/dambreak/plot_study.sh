@@ -19,6 +19,7 @@ grep -v '^#' "$measured" | tail -n +2 | tr ',' ' ' > "$tmp/measured.dat"
 tail -n +2 "$dir/study.csv" | while IFS=, read -r case integ filt visc dx n status tfail wall rate e2 e4 rest; do
   out=${rest##*,}
   extra=$(echo "$rest" | awk -F, 'NF > 6 && $7 != "none" { print " + " $7 " shifting" }')
+  case "$out" in *_twin) integ="twin: $integ" ;; esac
   [ -f "$out/gauges.csv" ] || continue
   name="dx${dx}_$(basename "$out")"
   tail -n +2 "$out/gauges.csv" | tr ',' ' ' > "$tmp/g.dat"
@@ -45,7 +46,8 @@ done
 # more accurate) joined.
 awk -F, 'NR > 1 && $11 != "null" && $12 != "null" {
   err = ($11 + $12) / 2; label = ($1 == 0 ? $2 "+" $3 "+" $4 : "case " $1);
-  if (NF > 18 && $19 != "none") label = label " + " $19 " shifting";
+  if ($NF ~ /_twin$/) label = label " twin";
+  else if (NF > 18 && $19 != "none") label = label " + " $19 " shifting";
   label = label " dx " $5;
   if ($7 != "completed") label = label " (unstable)";
   printf "%.6f %.3f %s \"%s\"\n", err, $9, ($7 == "completed" ? 1 : 2), label }' "$dir/study.csv" |
