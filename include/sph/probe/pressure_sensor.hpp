@@ -90,8 +90,8 @@ std::vector<FacePoint<D>> face_points(const Vec<double, D>& n, double d, double 
 /// fluid: the Shepard interpolation (shepard_interpolation) of the fluid particles' pressures
 /// at the point offset_h smoothing lengths into the fluid,
 ///
-///   x = position + offset_h h normal,   p(x) = sum_b p_b V_b W(|x - x_b|, h) / sum_b V_b W(|x -
-///   x_b|, h),
+///   x = position + offset_h h normal,
+///   p(x) = sum_b p_b V_b W(|x - x_b|, h) / sum_b V_b W(|x - x_b|, h),
 ///
 /// over the fluid particles only (the wall particles' pressures are not part of the fluid's),
 /// and 0 where x is dry: a kernel sum below min_kernel_sum. With a face_diameter d > 0, the
