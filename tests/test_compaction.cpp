@@ -55,8 +55,8 @@ void compaction_matches_brute_force() {
         buf.n = 0;
       };
       for (std::size_t j = jb; j < je;) {
-        j = sph::detail::compact_within<S, D>(S(0), S(0), S(0), x.data(), y.data(), z.data(), j,
-                                              je, r2max, buf);
+        j = sph::detail::compact_within<S, D>(S(0), S(0), S(0), x.data(), y.data(), z.data(), j, je,
+                                              r2max, buf);
         if (buf.full()) flush();
       }
       flush();
