@@ -7,10 +7,19 @@ import math
 import os
 import subprocess
 import sys
+import shutil
 import tempfile
 
 exe = sys.argv[1]
-out = tempfile.mkdtemp(prefix="sph-smoke-")
+root = tempfile.mkdtemp(prefix="sph-smoke-")
+
+
+def scratch(prefix):
+    """A new folder under the test's root folder (removed when every check has passed)."""
+    return tempfile.mkdtemp(prefix=prefix, dir=root)
+
+
+out = scratch("run-")
 cmd = [exe, "--dx", "0.08", "--t-end", "0.05", "--vtk-every", "0.025", "--out", out,
        "--no-progress", "--threads", "2"]
 res = subprocess.run(cmd, capture_output=True, text=True)
@@ -69,8 +78,19 @@ assert 900 < lo and hi < 1100, f"density range {lo}..{hi}"
 kind = pd.GetArray("kind")
 fluid = sum(1 for i in range(n) if kind.GetValue(i) == 0)
 assert fluid == run["particles"]["fluid"], "kind marks the fluid particles"
+# Fluid that flies over the open top's walls is removed as spilled: beyond the outermost wall
+# particles in x or y, at or above the highest. run.json gives those limits; they are the
+# snapshot's boundary particles' extent (float32 in both).
+points = grid.GetPoints()
+walls = [points.GetPoint(i) for i in range(n) if kind.GetValue(i) == 1]
+limits = run["spill_limits"]
+for axis, name in [(0, "x"), (1, "y")]:
+    extent = [min(p[axis] for p in walls), max(p[axis] for p in walls)]
+    assert all(abs(a - b) < 1e-6 for a, b in zip(limits[name], extent)), (name, limits, extent)
+assert abs(limits["height"] - max(p[2] for p in walls)) < 1e-6, limits
+assert run["spilled"] == 0 and run["spills"] == [], run["spills"]
 # The modified dynamic boundary (mDBC) composes and runs, in the half tank with its symmetry plane.
-out_mdbc = tempfile.mkdtemp(prefix="sph-smoke-mdbc-")
+out_mdbc = scratch("mdbc-")
 res = subprocess.run([exe, "--boundary", "mdbc", "--half", "--dx", "0.08", "--t-end", "0.05",
                       "--out", out_mdbc, "--no-progress", "--threads", "2"],
                      capture_output=True, text=True)
@@ -78,6 +98,7 @@ assert res.returncode == 0, f"mdbc run: exit status {res.returncode}: {res.stder
 run_mdbc = json.load(open(os.path.join(out_mdbc, "run.json")))
 assert run_mdbc["status"] == "completed", run_mdbc["status"]
 assert "mDBC" in run_mdbc["composition"]["boundary"], run_mdbc["composition"]
+assert run_mdbc["spill_limits"]["y"][1] is None, "nothing spills across the symmetry plane"
 # A scene whose walls stop at wall_height, above anything the flow reaches in this run: the same
 # particles but the rows above, and bit for bit the same gauges and sensors.
 source_scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples",
@@ -89,11 +110,11 @@ assert "wall_layers = 2\n" in scene_text and 'file = "data/' in scene_text
 def run_scene(name, text):
     """Runs the smoke run on a scene file of the given text (its measured file the bundled one);
     returns the output folder and its run.json."""
-    path = os.path.join(tempfile.mkdtemp(prefix=f"sph-smoke-{name}-"), name + ".toml")
+    path = os.path.join(scratch(f"{name}-"), name + ".toml")
     with open(path, "w") as f:
         f.write(text.replace('file = "data/', 'file = "' +
                              os.path.dirname(os.path.abspath(source_scene)) + '/data/'))
-    folder = tempfile.mkdtemp(prefix=f"sph-smoke-{name}-out-")
+    folder = scratch(f"{name}-out-")
     res = subprocess.run([exe, "--scene", path, "--dx", "0.08", "--t-end", "0.05", "--out",
                           folder, "--no-progress", "--threads", "2"], capture_output=True, text=True)
     assert res.returncode == 0, f"{name} run: exit status {res.returncode}: {res.stderr}"
@@ -108,7 +129,7 @@ for name in ["gauges.csv", "pressure.csv"]:
     assert open(os.path.join(out, name)).read() == open(os.path.join(out_walls, name)).read(), \
         f"{name} differs with wall_height = 0.8"
 # SPHysics' set-up: the cubic spline with Monaghan's tensile correction composes and runs.
-out_tensile = tempfile.mkdtemp(prefix="sph-smoke-tensile-")
+out_tensile = scratch("tensile-")
 res = subprocess.run([exe, "--kernel", "cubic", "--tensile", "monaghan", "--dx", "0.08", "--t-end",
                       "0.05", "--out", out_tensile, "--no-progress", "--threads", "2"],
                      capture_output=True, text=True)
@@ -118,7 +139,7 @@ assert run_tensile["status"] == "completed", run_tensile["status"]
 assert run_tensile["composition"]["tensile_correction"] == "monaghan", run_tensile["composition"]
 assert run["composition"]["tensile_correction"] == "none", run["composition"]
 # The walls' share of the artificial viscosity (--wall-factor) reaches the composition.
-out_wall_factor = tempfile.mkdtemp(prefix="sph-smoke-wall-factor-")
+out_wall_factor = scratch("wall-factor-")
 res = subprocess.run([exe, "--wall-factor", "0", "--dx", "0.08", "--t-end", "0.05", "--out",
                       out_wall_factor, "--no-progress", "--threads", "2"],
                      capture_output=True, text=True)
@@ -146,7 +167,7 @@ def without_p1(folder):
 assert without_p1(out_face) == without_p1(out), "t and P2-P8 as before"
 # A study with --twins runs each case and then its stabilised twin: the same composition plus
 # Fickian shifting, and delta-SPH where laminar+SPS has no filter; study.csv says which is which.
-out_study = tempfile.mkdtemp(prefix="sph-smoke-study-")
+out_study = scratch("study-")
 res = subprocess.run([exe, "study", "--cases", "9,2", "--twins", "--dx-list", "0.08", "--t-end",
                       "0.02", "--half", "--out", out_study, "--no-progress", "--threads", "2"],
                      capture_output=True, text=True)
@@ -182,4 +203,5 @@ for args, name, allowed in bad:
     assert name in r.stderr and allowed in r.stderr, f"{args}: message {r.stderr!r}"
 help_text = subprocess.run([exe, "--help"], capture_output=True, text=True)
 assert help_text.returncode == 0 and "--half" in help_text.stdout and "--case" in help_text.stdout
+shutil.rmtree(root)
 print("dambreak smoke: 6 passed, 0 failed")

@@ -70,6 +70,16 @@ void check_reported(const Sol2& s, const sph::Diagnosis& d) {
   CHECK(msg.find(sph::to_string(d.check)) != std::string::npos);
   CHECK(msg.find(d.quantity) != std::string::npos);
   CHECK(msg.find("particle " + std::to_string(d.particle)) != std::string::npos);
+  // where the particle was and how fast it moved, as the solver holds them after the step
+  REQUIRE(d.dimension == 2);
+  const std::size_t i = index_of_id(s, d.particle);
+  REQUIRE(i < s.size());
+  for (int k = 0; k < 2; ++k) {
+    CHECK(d.position[std::size_t(k)] == double(s.position(i)[k]));
+    CHECK(d.velocity[std::size_t(k)] == double(s.velocity(i)[k]));
+  }
+  CHECK(msg.find("; at x = (") != std::string::npos);
+  CHECK(msg.find(" m, v = (") != std::string::npos);
 }
 
 }  // namespace
@@ -188,6 +198,87 @@ TEST_CASE("monitor: with max_excluded a particle out of the domain or the band i
   SUBCASE("Verlet (history per particle)") {
     removes_failed_particles<SolverOf<S2, 2, sph::ArtificialViscosity<S2>, sph::NoDensityTreatment,
                                       sph::Verlet<S2, 2>>>();
+  }
+}
+
+TEST_CASE("monitor: fluid that flies over an open tank's walls is removed as spilled") {
+  SingleThread one;
+  // The walls' footprint is x in [0.1, 0.9] and their top y = 0.5, the domain [0, 1]^2; no
+  // particle is removed otherwise (max_excluded = 0). Particle 1 crosses x = 0.9 above the top
+  // within the first step (at 1e4 m/s it moves 7e-4 m per step, as in the left_domain test):
+  // spilled. Particle 2 crosses it below the top: not spilled, it goes on until it leaves the
+  // domain at x = 1, which fails as ever.
+  std::vector<Vec<S2, 2>> fluid{{0.2, 0.2}, {0.8999, 0.7}, {0.5, 0.8}, {0.8998, 0.3}};
+  std::vector<Vec<S2, 2>> vel{{0, 0}, {1e4, 0}, {0, 0}, {10, 0}};
+  const Numbers<S2> n;
+  sph::InitialParticles<S2, 2> init;
+  init.fluid = fluid;
+  init.fluid_velocity = vel;
+  auto par = parameters<S2, 2>(n, 0.0, 1.0);
+  par.monitor.spill_lo[0] = 0.1;
+  par.monitor.spill_hi[0] = 0.9;
+  par.monitor.spill_height = 0.5;
+  Sol2 s(components<Sol2>(n, artificial(n)), par, init);
+  REQUIRE(!s.step());
+  REQUIRE(s.exclusions().size() == 1);
+  const sph::Exclusion& e = s.exclusions()[0];
+  CHECK(e.check == sph::FailureCheck::spilled);
+  CHECK(e.particle == 1);
+  CHECK(e.value == doctest::Approx(0.7).epsilon(1e-6));  // the height it spilled at
+  CHECK(e.step == 1);
+  CHECK(s.fluid_count() == 3);
+  CHECK(index_of(s, 1) == s.size());
+  // particle 3, below the top, is past x = 0.9 within some steps and stays in the run
+  std::optional<sph::Diagnosis> fail;
+  bool seen_outside = false;
+  while (!fail && s.time() < 0.02) {
+    fail = s.step();
+    const std::size_t i = index_of(s, 3);
+    if (i < s.size() && s.position(i)[0] > 0.9) seen_outside = true;
+  }
+  CHECK(seen_outside);
+  REQUIRE(fail);
+  CHECK(fail->check == sph::FailureCheck::left_domain);
+  CHECK(fail->particle == 3);
+  CHECK(s.exclusions().size() == 1);
+}
+
+TEST_CASE("monitor: spills do not count against max_excluded, and the last fluid stays") {
+  SingleThread one;
+  const Numbers<S2> n;
+  auto par = parameters<S2, 2>(n, 0.0, 1.0);
+  par.monitor.spill_hi[0] = 0.9;
+  par.monitor.spill_height = 0.5;
+  par.monitor.max_excluded = 1;
+  SUBCASE("a spill and a removal under max_excluded = 1") {
+    sph::InitialParticles<S2, 2> init;
+    init.fluid = {{0.2, 0.2}, {0.8999, 0.7}, {0.5, 0.8}, {0.8, 0.2}};
+    init.fluid_velocity = {{0, 0}, {1e4, 0}, {0, 0}, {0, 0}};
+    Sol2 s(components<Sol2>(n, artificial(n)), par, init);
+    REQUIRE(!s.step());
+    REQUIRE(s.exclusions().size() == 1);
+    CHECK(s.exclusions()[0].check == sph::FailureCheck::spilled);
+    s.rho()[index_of(s, 2)] = 3 * rho0;  // the one removal allowed
+    REQUIRE(!s.step());
+    REQUIRE(s.exclusions().size() == 2);
+    CHECK(s.exclusions()[1].check == sph::FailureCheck::density_out_of_band);
+    s.rho()[index_of(s, 3)] = 3 * rho0;  // one more: beyond max_excluded
+    const auto fail = s.step();
+    REQUIRE(fail);
+    CHECK(fail->check == sph::FailureCheck::density_out_of_band);
+    CHECK(fail->particle == 3);
+  }
+  SUBCASE("the only fluid particle spills: the run stops with a diagnosis") {
+    sph::InitialParticles<S2, 2> init;
+    init.fluid = {{0.8999, 0.7}};
+    init.fluid_velocity = {{1e4, 0}};
+    Sol2 s(components<Sol2>(n, artificial(n)), par, init);
+    const auto fail = s.step();
+    REQUIRE(fail);
+    check_reported(s, *fail);
+    CHECK(fail->check == sph::FailureCheck::spilled);
+    CHECK(fail->quantity == "position along axis 1");
+    CHECK(s.fluid_count() == 1);
   }
 }
 

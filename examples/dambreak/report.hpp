@@ -35,6 +35,8 @@ struct RunResult {
   double bytes_per_particle = 0;
   long mls_fallbacks = 0;
   std::vector<sph::Exclusion> exclusions;  // fluid particles removed (--exclude-max)
+  std::vector<sph::Exclusion> spills;      // fluid particles that flew over the walls, removed
+  sph::MonitorSettings spill;              // its spill_lo, spill_hi, spill_height
   double closest_approach = NAN, closest_approach_time = NAN;
   int threads = 1;
   int ranks = 1;           // MPI processes
@@ -72,14 +74,17 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
                            const RunResult& r) {
   using Json = nlohmann::ordered_json;
   const auto& m = r.metrics;
-  Json exclusions = Json::array();
-  for (const sph::Exclusion& e : r.exclusions) {
-    exclusions.push_back({{"t", json_number(e.time)},
-                          {"step", e.step},
-                          {"particle", e.particle},
-                          {"check", sph::to_string(e.check)},
-                          {"value", json_number(e.value)}});
-  }
+  auto removals = [](const std::vector<sph::Exclusion>& list) {
+    Json out = Json::array();
+    for (const sph::Exclusion& e : list) {
+      out.push_back({{"t", json_number(e.time)},
+                     {"step", e.step},
+                     {"particle", e.particle},
+                     {"check", sph::to_string(e.check)},
+                     {"value", json_number(e.value)}});
+    }
+    return out;
+  };
   Json run;
   run["composition"] = {{"case", o.case_number},
                         {"integrator", o.integrator},
@@ -118,7 +123,13 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   run["bytes_per_particle"] = json_number(r.bytes_per_particle);
   run["mls_fallbacks"] = r.mls_fallbacks;
   run["excluded"] = r.exclusions.size();
-  run["exclusions"] = exclusions;
+  run["exclusions"] = removals(r.exclusions);
+  run["spill_limits"] = {
+      {"x", {json_number(r.spill.spill_lo[0]), json_number(r.spill.spill_hi[0])}},
+      {"y", {json_number(r.spill.spill_lo[1]), json_number(r.spill.spill_hi[1])}},
+      {"height", json_number(r.spill.spill_height)}};
+  run["spilled"] = r.spills.size();
+  run["spills"] = removals(r.spills);
   run["closest_approach_over_dx"] = json_number(r.closest_approach);
   run["closest_approach_time"] = json_number(r.closest_approach_time);
   run["threads"] = r.threads;
@@ -167,6 +178,12 @@ inline void print_result(const Options& o, const RunResult& r) {
     std::cout << "  removed " << r.exclusions.size() << " fluid particles (--exclude-max "
               << o.exclude_max << "), the first at t = " << e.time << " s: particle " << e.particle
               << ", " << sph::to_string(e.check) << ", value " << e.value << "\n";
+  }
+  if (!r.spills.empty()) {
+    const sph::Exclusion& e = r.spills.front();
+    std::cout << "  " << r.spills.size() << " fluid particles flew over the walls and were removed"
+              << ", the first at t = " << e.time << " s: particle " << e.particle << ", height "
+              << e.value << " m\n";
   }
   std::cout << "  NRMSE H2 " << m.nrmse_h2 << ", H4 " << m.nrmse_h4 << "; H2 > 2 cm at "
             << m.h2_arrival << " s (measured " << m.measured_h2_arrival << "); P1 peak "

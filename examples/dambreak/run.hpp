@@ -85,8 +85,8 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
                                 "them, or is thinner than dx)");
   }
   if constexpr (!Solver::distributed) examples::create_output_folder(o.out);
-  Solver solver(make_components(h, dx, c0, eos), solver_parameters(o, dx, h, c0), particles,
-                make_partition<typename Solver::partition_type>(o));
+  Solver solver(make_components(h, dx, c0, eos), solver_parameters(o, dx, h, c0, particles),
+                particles, make_partition<typename Solver::partition_type>(o));
   const auto& part = solver.partition();
   const bool writer = part.rank() == 0;
   if constexpr (Solver::distributed) {
@@ -102,6 +102,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.boundary = particles.boundary.size();
   r.threads = o.threads;
   r.ranks = part.ranks();
+  r.spill = solver.parameters().monitor;
 
   const fs::path checkpoint_path = fs::path(o.out) / checkpoint_name;
   Recorder rec(o, writer);
@@ -202,7 +203,9 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.particle_steps_per_second = double(r.steps - earlier_steps) * particles_stepped / wall;
   r.bytes_per_particle = solver.bytes_per_particle();
   r.mls_fallbacks = solver.counters().mls_fallbacks;
-  r.exclusions = solver.exclusions();
+  for (const sph::Exclusion& e : solver.exclusions()) {
+    (e.check == sph::FailureCheck::spilled ? r.spills : r.exclusions).push_back(e);
+  }
   r.closest_approach = solver.counters().closest_approach;
   r.closest_approach_time = solver.counters().closest_approach_time;
   if (fail) {

@@ -105,10 +105,13 @@ inline double dx_for_particles(const Scene& sc, double particles) {
   return std::sqrt(lo * hi);
 }
 
-/// The solver parameters of a run at spacing dx and smoothing length h: the scene's fluid,
-/// the monitor's limits, a domain 4 h beyond the tank (1.6 times its height, for splashes)
-/// and, with --half, the symmetry plane y = width/2.
-inline sph::SolverParameters<S, D> solver_parameters(const Options& o, S dx, S h, S c0) {
+/// The solver parameters of a run at spacing dx and smoothing length h over the scene's
+/// particles: the scene's fluid, the monitor's limits, a domain 4 h beyond the tank (1.6 times
+/// its height, for splashes), the open top's spill limits (fluid beyond the outermost wall
+/// particles and above the highest is removed as spilled, MonitorSettings::spill_height) and,
+/// with --half, the symmetry plane y = width/2 (nothing spills across it).
+inline sph::SolverParameters<S, D> solver_parameters(const Options& o, S dx, S h, S c0,
+                                                     const sph::InitialParticles<S, D>& particles) {
   const Scene& sc = o.scene;
   sph::SolverParameters<S, D> par;
   par.dx = dx;
@@ -123,10 +126,25 @@ inline sph::SolverParameters<S, D> solver_parameters(const Options& o, S dx, S h
   const S margin = S(4) * h;
   par.domain.lo = Vector(-margin, -margin, -margin);
   par.domain.hi = Vector(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
+  // (the obstacles stand inside the tank and below its walls' top: the extent of all boundary
+  // particles is the walls')
+  if (!particles.boundary.empty()) {
+    par.monitor.spill_lo = {INFINITY, INFINITY};
+    par.monitor.spill_hi = {-INFINITY, -INFINITY};
+    par.monitor.spill_height = -INFINITY;
+    for (const Vector& b : particles.boundary) {
+      for (std::size_t d = 0; d < 2; ++d) {
+        par.monitor.spill_lo[d] = std::min(par.monitor.spill_lo[d], double(b[int(d)]));
+        par.monitor.spill_hi[d] = std::max(par.monitor.spill_hi[d], double(b[int(d)]));
+      }
+      par.monitor.spill_height = std::max(par.monitor.spill_height, double(b[2]));
+    }
+  }
   if (o.half) {
     par.domain.hi[1] = S(sc.tank[1] / 2) + margin;
     par.symmetry_axis = 1;
     par.symmetry_position = S(sc.tank[1] / 2);
+    par.monitor.spill_hi[1] = INFINITY;
   }
   return par;
 }

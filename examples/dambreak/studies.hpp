@@ -49,7 +49,7 @@ inline int study(Options base, const std::vector<double>& dxs, const std::vector
   csv << "case,integrator,filter,viscosity,dx,particles,status,failure_time,wall_seconds,"
          "particle_steps_per_second,nrmse_h2,nrmse_h4,h2_arrival,p1_peak,p1_peak_time,"
          "p1_arrival,closest_approach_over_dx,kernel,shifting,tensile,alpha,wall_factor,xsph,c0,"
-         "h4_return_bore,h2_second_bore,p1_peak_10ms,out\n";
+         "h4_return_bore,h2_second_bore,p1_peak_10ms,spilled,out\n";
   md << "| case | composition | dx | particles | status (t fail) | wall s | particle-steps/s | "
         "NRMSE H2 | NRMSE H4 | H2>2cm s | H4 bore s | H2 2nd bore s | P1 peak Pa | P1 peak s | "
         "P1>1kPa s | closest/dx |\n"
@@ -100,12 +100,14 @@ inline int study(Options base, const std::vector<double>& dxs, const std::vector
           << num(m.p1_peak_time) << ',' << num(m.p1_arrival) << ',' << num(r.closest_approach)
           << ',' << o.kernel << ',' << o.shifting << ',' << o.tensile << ',' << num(o.alpha) << ','
           << num(o.wall_factor) << ',' << num(o.xsph) << ',' << num(r.c0) << ',' << num(m.h4_return)
-          << ',' << num(m.h2_second) << ',' << num(m.p1_peak_10ms) << ',' << o.out << '\n';
+          << ',' << num(m.h2_second) << ',' << num(m.p1_peak_10ms) << ',' << r.spills.size() << ','
+          << o.out << '\n';
       csv.flush();
       std::ostringstream status;
       status << r.status;
       if (r.status != "completed") status << " (" << r.failure_time << " s)";
       if (!r.exclusions.empty()) status << ", " << r.exclusions.size() << " particles removed";
+      if (!r.spills.empty()) status << ", " << r.spills.size() << " spilled";
       md << "| " << label << " | " << composition_name(o) << " | " << dx << " | "
          << r.fluid + r.boundary << " | " << status.str() << " | " << std::setprecision(4)
          << r.wall_seconds << " | " << std::setprecision(3) << r.particle_steps_per_second << " | "

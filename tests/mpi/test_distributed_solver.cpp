@@ -219,31 +219,49 @@ TEST_CASE(
 
 TEST_CASE(
     "distributed solver: beyond the removals allowed, the run stops as one process stops, with "
-    "the same diagnosis") {
+    "the same diagnosis, with spills beside the removals or without") {
   using P = FloatDeltaXsph;
   using S = float;
   const sph_test::SingleThread one_thread;
   const dist::Communicator comm;
   const auto n = coarse<S>();
   const Vec<S, 3> hi = sph_mpi_test::tank_size<S>();
-  auto p = sph_mpi_test::tank_parameters(n);
-  p.monitor.density_band = 0.006;
-  p.monitor.max_excluded = 5;
-  const auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
-  P::Whole whole(float_symplectic_delta_xsph(n), p, init);
-  P::Share share(float_symplectic_delta_xsph(n), p, init, dist::MpiPartition<S, 3>(comm));
-  std::optional<sph::Diagnosis> whole_failed, share_failed;
-  for (int k = 0; k < 40 && !whole_failed; ++k) {
-    whole_failed = whole.step();
-    share_failed = share.step();
-    CHECK(bool(whole_failed) == bool(share_failed));
+  for (const bool spills : {false, true}) {
+    CAPTURE(spills);
+    auto p = sph_mpi_test::tank_parameters(n);
+    p.monitor.density_band = 0.006;
+    p.monitor.max_excluded = 5;
+    if (spills) {
+      // the fluid beyond x = 0.4 of the tank's length (the water fills x < 0.5 of it) spills at
+      // the first step, on some ranks, and does not count against max_excluded; with a band of
+      // 2 % the sloshing water's densities leave it only at the third step (0.6 %: at the first,
+      // before any spill could be recorded)
+      p.monitor.density_band = 0.02;
+      p.monitor.spill_hi[0] = 0.4 * double(hi[0]);
+      p.monitor.spill_height = -1;
+    }
+    const auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
+    P::Whole whole(float_symplectic_delta_xsph(n), p, init);
+    P::Share share(float_symplectic_delta_xsph(n), p, init, dist::MpiPartition<S, 3>(comm));
+    std::optional<sph::Diagnosis> whole_failed, share_failed;
+    for (int k = 0; k < 40 && !whole_failed; ++k) {
+      whole_failed = whole.step();
+      share_failed = share.step();
+      CHECK(bool(whole_failed) == bool(share_failed));
+    }
+    REQUIRE(whole_failed);
+    REQUIRE(share_failed);
+    CHECK(whole_failed->check == sph::FailureCheck::density_out_of_band);
+    CHECK(share_failed->message() == whole_failed->message());
+    const auto& removed = whole.exclusions();
+    const auto spilled =
+        std::size_t(std::count_if(removed.begin(), removed.end(), [](const auto& e) {
+          return e.check == sph::FailureCheck::spilled;
+        }));
+    CHECK(removed.size() - spilled <= 5);
+    CHECK((spilled > 0) == spills);
+    CHECK(same_exclusions(share.exclusions(), removed));
   }
-  REQUIRE(whole_failed);
-  REQUIRE(share_failed);
-  CHECK(whole_failed->check == sph::FailureCheck::density_out_of_band);
-  CHECK(share_failed->message() == whole_failed->message());
-  CHECK(whole.exclusions().size() <= 5);
-  CHECK(same_exclusions(share.exclusions(), whole.exclusions()));
 }
 
 TEST_CASE(

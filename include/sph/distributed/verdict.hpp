@@ -4,6 +4,7 @@
 /// ranks at the same step, with the same diagnosis, when the monitor fired on any of them; and
 /// one list of the particles it removes instead (MonitorSettings::max_excluded).
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -25,11 +26,13 @@ inline std::optional<Diagnosis> agree_on_failure(const Communicator& comm,
   Diagnosis out = mine ? std::move(*mine) : Diagnosis{};
   struct Fixed {
     double time, value;
+    std::array<double, 3> position, velocity;
     long step;
-    int check;
+    int check, dimension;
     std::uint32_t particle, quantity_length;
-  } fixed{out.time,       out.value,    out.step,
-          int(out.check), out.particle, std::uint32_t(out.quantity.size())};
+  } fixed{out.time,      out.value,    out.position,
+          out.velocity,  out.step,     int(out.check),
+          out.dimension, out.particle, std::uint32_t(out.quantity.size())};
   detail::check_mpi(MPI_Bcast(&fixed, int(sizeof(Fixed)), MPI_BYTE, first, comm.get()),
                     "MPI_Bcast");
   out.quantity.resize(fixed.quantity_length);
@@ -38,8 +41,11 @@ inline std::optional<Diagnosis> agree_on_failure(const Communicator& comm,
       "MPI_Bcast");
   out.time = fixed.time;
   out.value = fixed.value;
+  out.position = fixed.position;
+  out.velocity = fixed.velocity;
   out.step = fixed.step;
   out.check = FailureCheck(fixed.check);
+  out.dimension = fixed.dimension;
   out.particle = fixed.particle;
   return out;
 }
@@ -90,19 +96,32 @@ std::optional<Diagnosis> agree_on_removals(const Communicator& comm, std::option
   auto all = comm.exchange<RemovalCandidate>(sent, offsets);
   std::sort(all.begin(), all.end(),
             [](const RemovalCandidate& a, const RemovalCandidate& b) { return a.key < b.key; });
-  const std::size_t allowed = std::min(removable, fluid > 0 ? fluid - 1 : 0);
-  if (all.size() <= allowed) {
+  // in that order, as stability_check decides: a spill does not count against removable, and
+  // the last fluid particle stays
+  const RemovalCandidate* refused = nullptr;
+  std::size_t kept = 0, limited = 0;
+  for (const auto& c : all) {
+    const bool spill = c.record.check == FailureCheck::spilled;
+    if ((!spill && limited >= removable) || kept + 1 >= fluid) {
+      refused = &c;
+      break;
+    }
+    ++kept;
+    if (!spill) ++limited;
+  }
+  if (!refused) {
     for (const auto& c : all) excluded.push_back(c.record);
     return std::nullopt;
   }
-  const RemovalCandidate& first_refused = all[allowed];
+  const RemovalCandidate& first_refused = *refused;
   std::optional<Diagnosis> verdict;
   if (first_refused.rank == comm.rank()) {
     const Exclusion& e = first_refused.record;
+    constexpr int D = int(Store::Vector::RowsAtCompileTime);
     std::string quantity = "density";
+    if (e.check == FailureCheck::spilled) quantity = "position along axis " + std::to_string(D - 1);
     if (e.check == FailureCheck::left_domain) {
       const std::size_t i = std::size_t(first_refused.index);
-      constexpr int D = int(Store::Vector::RowsAtCompileTime);
       for (int d = D - 1; d >= 0; --d) {
         const auto xd = s.x[std::size_t(d)][i];
         if (!domain.periodic[std::size_t(d)] && (xd < domain.lo[d] || xd > domain.hi[d])) {
@@ -110,7 +129,9 @@ std::optional<Diagnosis> agree_on_removals(const Communicator& comm, std::option
         }
       }
     }
-    verdict = Diagnosis{e.time, e.step, e.check, e.particle, quantity, e.value};
+    verdict =
+        sph::detail::located(Diagnosis{e.time, e.step, e.check, e.particle, quantity, e.value}, s,
+                             std::size_t(first_refused.index));
   }
   return agree_on_failure(comm, std::move(verdict));
 }

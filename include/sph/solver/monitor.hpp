@@ -1,8 +1,10 @@
 #pragma once
 /// \file
 /// Stability monitor: the checks run after every step, and the diagnosis of the first failure.
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -22,6 +24,19 @@ struct MonitorSettings {
   /// them apart; see docs/solver.md), so the check is for studies that want to see them.
   double min_distance_fraction = 0;
   double min_time_step = 1e-8;  ///< dt below this (seconds) fails
+  /// An open-top tank loses the water that flies over its walls, and that is physics, not a
+  /// failure: a fluid particle outside [spill_lo, spill_hi] along an axis other than the last
+  /// (outside the walls' footprint) while at or above spill_height along the last axis is
+  /// removed and recorded (FailureCheck::spilled) without counting against max_excluded, as
+  /// SPHysics and DualSPHysics remove the particles that leave their domain. Below
+  /// spill_height such a particle is one that went through a wall, and the run goes on until
+  /// it leaves the domain (a failure). spill_height = +inf (the default): off. Entries of
+  /// spill_lo and spill_hi beyond the first D - 1 are not read.
+  double spill_height = std::numeric_limits<double>::infinity();
+  std::array<double, 2> spill_lo{-std::numeric_limits<double>::infinity(),
+                                 -std::numeric_limits<double>::infinity()};  ///< see spill_height
+  std::array<double, 2> spill_hi{std::numeric_limits<double>::infinity(),
+                                 std::numeric_limits<double>::infinity()};  ///< see spill_height
 };
 
 /// Which check fired.
@@ -31,7 +46,10 @@ enum class FailureCheck : std::uint8_t {
   particles_too_close,  ///< a fluid particle within min_distance_fraction dx of a neighbour
   left_domain,          ///< a fluid particle left the domain along a non-periodic axis
   time_step_collapse,   ///< dt below min_time_step, or not finite
-  moved_beyond_skin  ///< a fluid particle moved more than skin / 2 since the cell lists were built
+  moved_beyond_skin,  ///< a fluid particle moved more than skin / 2 since the cell lists were built
+  /// not a failure: a fluid particle flew over the walls (MonitorSettings::spill_height) and
+  /// was removed; a Diagnosis only when it was the last fluid particle
+  spilled
 };
 
 /// A short English description of check, as Diagnosis::message() uses it.
@@ -49,6 +67,8 @@ inline const char* to_string(FailureCheck check) {
       return "time step collapsed";
     case FailureCheck::moved_beyond_skin:
       return "particle moved beyond the neighbour-search skin";
+    case FailureCheck::spilled:
+      return "fluid spilled over the walls";
   }
   return "unknown";
 }
@@ -58,7 +78,7 @@ inline const char* to_string(FailureCheck check) {
 struct Exclusion {
   double time = 0;                                 ///< time at the end of the step [s]
   long step = 0;                                   ///< steps taken, that one included
-  FailureCheck check = FailureCheck::left_domain;  ///< density_out_of_band or left_domain
+  FailureCheck check = FailureCheck::left_domain;  ///< density_out_of_band, left_domain or spilled
   std::uint32_t particle = 0;                      ///< the particle's id
   double value = 0;                                ///< its density, or the position
 };
@@ -72,15 +92,49 @@ struct Diagnosis {
   std::uint32_t particle = 0;                     ///< the particle's id (construction order)
   std::string quantity;                           ///< what was checked, e.g. "density"
   double value = 0;                               ///< its value
+  /// Where the particle was and how fast it moved at the end of the failed step (the first
+  /// `dimension` entries; `dimension` = 0: not recorded): a particle that left the domain
+  /// through a wall and one that flew over it read the same otherwise.
+  std::array<double, 3> position{};
+  std::array<double, 3> velocity{};  ///< see position [m/s]
+  int dimension = 0;                 ///< entries of position and velocity that are set
 
-  /// One line: the check, time, step, particle, quantity and value.
+  /// One line: the check, time, step, particle, quantity and value, then where the particle
+  /// was and its velocity when they were recorded.
   std::string message() const {
     std::ostringstream os;
     os.precision(6);
     os << to_string(check) << " at t = " << time << " s (step " << step << "): particle "
        << particle << ", " << quantity << " = " << value;
+    if (dimension > 0) {
+      auto vector = [&](const std::array<double, 3>& a) {
+        os << '(';
+        for (int d = 0; d < dimension; ++d) os << (d ? ", " : "") << a[std::size_t(d)];
+        os << ')';
+      };
+      os << "; at x = ";
+      vector(position);
+      os << " m, v = ";
+      vector(velocity);
+      os << " m/s";
+    }
     return os.str();
   }
 };
+
+namespace detail {
+
+/// d with the position and velocity of particle i of store s (its x and v, one array per axis).
+template <class Store>
+Diagnosis located(Diagnosis d, const Store& s, std::size_t i) {
+  d.dimension = int(s.x.size());
+  for (std::size_t k = 0; k < s.x.size(); ++k) {
+    d.position[k] = double(s.x[k][i]);
+    d.velocity[k] = double(s.v[k][i]);
+  }
+  return d;
+}
+
+}  // namespace detail
 
 }  // namespace sph

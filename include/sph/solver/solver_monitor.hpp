@@ -4,6 +4,7 @@
 /// what each rate evaluation records for the time step and the closest approach, and the check
 /// after each step, with the removals it allows (in a distributed run agreed by every rank,
 /// distributed/verdict.hpp).
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -43,8 +44,13 @@ requires(D == 2 ||
                                                  IntegratorT, BoundaryT, TransportT, ShiftingT,
                                                  TensileT, PartitionT>::check(S dt) {
   // distributed: every candidate is marked here, and the limits are applied over all ranks
+  // (spills do not count against max_excluded)
+  const auto limited =
+      std::size_t(std::count_if(exclusions_.begin(), exclusions_.end(), [](const Exclusion& e) {
+        return e.check != FailureCheck::spilled;
+      }));
   const std::size_t allowed = std::size_t(p_.monitor.max_excluded),
-                    removable = allowed > exclusions_.size() ? allowed - exclusions_.size() : 0;
+                    removable = allowed > limited ? allowed - limited : 0;
   const detail::StepFacts<S> facts{time_,
                                    counters_.steps,
                                    dt,

@@ -38,18 +38,35 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
                                          std::vector<std::size_t>& marked, Owned&& owned) {
   const auto& m = p.monitor;
   auto fail = [&](FailureCheck what, std::size_t i, std::string quantity, double value) {
-    return Diagnosis{f.time, f.step, what, s.id[i], std::move(quantity), value};
+    return located(Diagnosis{f.time, f.step, what, s.id[i], std::move(quantity), value}, s, i);
   };
   excluded.clear();
   marked.clear();
   // True if particle i may be removed for this failure (then it is marked and recorded). The
   // last fluid particle is never removed: a run with no fluid left stops with its diagnosis.
+  // A spill does not count against f.removable.
+  std::size_t limited = 0;
   auto exclude = [&](FailureCheck what, std::size_t i, double value) {
-    if (excluded.size() >= f.removable) return false;
+    const bool spill = what == FailureCheck::spilled;
+    if (!spill && limited >= f.removable) return false;
     if (excluded.size() + 1 >= f.fluid_count) return false;
     excluded.push_back(Exclusion{f.time, f.step, what, s.id[i], value});
     marked.push_back(i);
+    if (!spill) ++limited;
     return true;
+  };
+  // Outside the walls' footprint (along the first D - 1 axes) and at or above their top, with
+  // a finite velocity (a non-finite one is a failure, not a spill).
+  auto spilled = [&](std::size_t i) {
+    if (!(double(s.x[std::size_t(D - 1)][i]) >= m.spill_height)) return false;
+    for (int d = 0; d < D; ++d) {
+      if (!std::isfinite(s.v[std::size_t(d)][i])) return false;
+    }
+    for (int d = 0; d < D - 1; ++d) {
+      const double xd = double(s.x[std::size_t(d)][i]);
+      if (xd < m.spill_lo[std::size_t(d)] || xd > m.spill_hi[std::size_t(d)]) return true;
+    }
+    return false;
   };
   const S lo = p.rho0 * S(1 - m.density_band), hi = p.rho0 * S(1 + m.density_band);
   const auto& dom = p.domain;
@@ -65,6 +82,14 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
       // is garbage.
       if (!(s.rho[i] > 0)) {
         return fail(FailureCheck::density_out_of_band, i, "boundary density", s.rho[i]);
+      }
+      continue;
+    }
+    if (spilled(i)) {
+      const double height = double(s.x[std::size_t(D - 1)][i]);
+      if (!exclude(FailureCheck::spilled, i, height)) {
+        return fail(FailureCheck::spilled, i, "position along axis " + std::to_string(D - 1),
+                    height);
       }
       continue;
     }
