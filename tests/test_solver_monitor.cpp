@@ -4,10 +4,12 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -40,7 +42,8 @@ std::size_t index_of_id(const Sol2& s, std::uint32_t id) {
 }
 
 /// A failed solver stays failed: step() returns the same diagnosis and advances nothing.
-void check_stays_failed(Sol2& s, const sph::Diagnosis& d) {
+template <class Sol>
+void check_stays_failed(Sol& s, const sph::Diagnosis& d) {
   const double t = s.time();
   const long steps = s.counters().steps, evals = s.counters().evaluations;
   const auto x0 = s.position(s.boundary_count());
@@ -331,27 +334,74 @@ TEST_CASE("monitor: a fast particle is kept within the skin by the time step") {
   CHECK(double(s.last_time_step()) == doctest::Approx(0.45 * skin / double(n.c0)).epsilon(1e-9));
 }
 
-TEST_CASE("monitor: a particle displaced beyond skin / 2 within a step is reported") {
+TEST_CASE("monitor: a particle displaced beyond skin / 2 within a step has its lists rebuilt") {
   SingleThread one;
   // An isolated particle at rest under a huge gravity g, Courant number 1: dt = sqrt(h / g)
   // (below h / c0), and the symplectic step moves it g dt^2 / 2 = h / 2, beyond skin / 2 =
   // 0.3 h (skin = 0.6 h at C = 1). Its speed at the start of the step is 0, so the time step's
-  // neighbour-search limit cannot see it coming; the exact displacement check must.
+  // neighbour-search limit cannot see it coming. Both of the step's evaluations saw it where
+  // the lists put it (the half step moves it by dt/2 times its velocity then, 0), so the step
+  // stands, and the lists are built again for what follows it (shifting, the filter, probes).
   const Numbers<S2> n;
   sph::InitialParticles<S2, 2> init;
   init.fluid = {{0.5, 0.9}};
-  const std::uint32_t lonely = 0;
   auto par = parameters<S2, 2>(n, 0.0, 1.0, 1e6);
   par.courant = 1;
   Sol2 s(components<Sol2>(n, artificial(n)), par, init);
-  const auto fail = s.step();
-  REQUIRE(fail);
-  CHECK(fail->check == sph::FailureCheck::moved_beyond_skin);
-  CHECK(fail->particle == lonely);
+  REQUIRE_FALSE(s.step());
   const double dt = double(s.last_time_step());
   CHECK(dt == doctest::Approx(std::sqrt(double(n.h) / 1e6)).epsilon(1e-9));
-  CHECK(fail->value == doctest::Approx(1e6 * dt * dt / 2 / (0.6 * double(n.h) / 2)).epsilon(1e-6));
-  check_stays_failed(s, *fail);
+  const double fell = 0.9 - double(s.position(0)[1]);
+  CHECK(fell == doctest::Approx(1e6 * dt * dt / 2).epsilon(1e-5));
+  CHECK(fell > double(s.skin()) / 2);
+  CHECK(s.counters().skin_sorts == 1);
+  CHECK(s.counters().steps == 1);
+}
+
+/// An integrator that moves the first moving particle by `jump` between two rate evaluations,
+/// as no integrator of the library can (their time step keeps a half step within 0.225 skin).
+template <std::floating_point S>
+struct JumpingIntegrator {
+  static constexpr int evaluations_per_step = 2;
+  S jump = 0;
+  template <class Sys>
+  S step(Sys& sys) {
+    sys.evaluate_rates();
+    const S dt = sys.time_step();
+    sys.x(0)[sys.moving().first] += jump;
+    sys.evaluate_rates();
+    return dt;
+  }
+  void reorder(std::span<const std::uint32_t>) {}
+  std::size_t storage_bytes() const { return 0; }
+};
+
+TEST_CASE("monitor: a rate evaluation beyond skin / 2 of the lists -> moved_beyond_skin") {
+  SingleThread one;
+  using Jumping =
+      SolverOf<S2, 2, sph::ArtificialViscosity<S2>, sph::NoDensityTreatment, JumpingIntegrator<S2>>;
+  const Numbers<S2> n;
+  sph::InitialParticles<S2, 2> init;
+  init.fluid = {{0.2, 0.2}, {0.5, 0.5}};
+  const auto par = parameters<S2, 2>(n, 0.0, 1.0);
+  for (const double fraction : {0.4, 0.8}) {
+    CAPTURE(fraction);
+    auto c = components<Jumping>(n, artificial(n));
+    Jumping probe(c, par, init);
+    c.integrator.jump = S2(fraction * double(probe.skin()));
+    Jumping s(c, par, init);
+    const auto fail = s.step();
+    if (fraction < 0.5) {
+      CHECK_FALSE(fail);  // within skin/2: the evaluation's lists were valid
+      continue;
+    }
+    REQUIRE(fail);
+    CHECK(fail->check == sph::FailureCheck::moved_beyond_skin);
+    CHECK(fail->value == doctest::Approx(2 * fraction).epsilon(1e-5));
+    CHECK(fail->time == s.time());
+    CHECK(fail->step == 1);
+    check_stays_failed(s, *fail);
+  }
 }
 
 TEST_CASE("monitor: a non-finite value produced in a step -> non_finite") {

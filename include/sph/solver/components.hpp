@@ -72,6 +72,7 @@ struct SolverCounters {
   double closest_approach = 1e30;    ///< smallest pair distance seen at a rate evaluation, / dx
   double closest_approach_time = 0;  ///< when it was seen [s]
   long shift_sorts = 0;  ///< extra sorts after a shift took a particle beyond skin/2 of its cell
+  long skin_sorts = 0;   ///< extra sorts after a step took a particle beyond skin/2 of its cell
 };
 
 }  // namespace sph

@@ -159,6 +159,12 @@ requires(D == 2 || D == 3) class Solver {
   /// d rho/dt, dv/dt and V for every particle at the current state.
   void evaluate_rates() {
     ++counters_.evaluations;
+    // Within a step, an evaluation after the first sees positions the lists were not built
+    // for: the monitor stops the run if one is beyond skin/2 (not seen in practice: the time
+    // step keeps the half-step drift within 0.225 skin, section 2.9 of solver.md).
+    if (evaluations_in_step_++ > 0 && !stale_lists_) {
+      stale_lists_ = detail::beyond_skin(s_, skin_, [&](std::size_t i) { return part_.owned(i); });
+    }
     if constexpr (distributed) part_.refresh_halo(s_);
     bound_boundary_density();
     plane_.refresh_ghosts(s_);
@@ -200,10 +206,20 @@ requires(D == 2 || D == 3) class Solver {
     bool filtered = false;
     detail::require_handed_state(s_, grid_, p_.domain);
     sort_fluid();
+    evaluations_in_step_ = 0;
+    stale_lists_.reset();
     const S dt = c_.integrator.step(*this);
     bound_boundary_density();
     // the halo's copies took the step with incomplete sums: they are set to their owners' state
     if constexpr (distributed) part_.refresh_halo(s_);
+    // A particle that moved beyond skin/2 in the step leaves the lists short of its neighbours
+    // for what follows (shifting, the filter, probes): they are built again, and the step,
+    // whose evaluations saw valid lists, stands.
+    if (!on_every_rank(detail::within_moves(s_, skin_ * skin_ / 4)) &&
+        on_every_rank(detail::finite_positions(s_))) {
+      ++counters_.skin_sorts;
+      sort_fluid();
+    }
     if constexpr (uses_shifting) shift_particles(dt);
     last_dt_ = dt;
     time_ += double(dt);
@@ -389,11 +405,11 @@ requires(D == 2 || D == 3) class Solver {
     plane_.rebuild_ghosts(s_, grid_, radius_ + skin_);
   }
 
-  /// Shifts the fluid particles (shifting_pass.hpp) after a step of dt, unless a particle moved
-  /// more than skin/2 in the step (the lists no longer hold every neighbour: the monitor then
-  /// stops the run). Where the shift takes a particle beyond skin/2 of its last sort, the fluid
-  /// is sorted again, so that the filter pass and the monitor see valid lists: a shift is
-  /// never a reason to stop. Distributed, both decisions are every rank's.
+  /// Shifts the fluid particles (shifting_pass.hpp) after a step of dt, unless a particle's
+  /// position is not finite (the monitor stops the run then). Where the shift takes a particle
+  /// beyond skin/2 of its last sort, the fluid is sorted again, so that the filter pass and the
+  /// probes see valid lists: a shift is never a reason to stop. Distributed, both decisions are
+  /// every rank's.
   void shift_particles(S dt) requires uses_shifting {
     const S limit2 = skin_ * skin_ / 4;
     if (!on_every_rank(detail::within_moves(s_, limit2))) return;
@@ -434,6 +450,10 @@ requires(D == 2 || D == 3) class Solver {
   detail::TimeStepLimits<S> limits_;
   S closest_r2_ = std::numeric_limits<S>::max();
   std::size_t closest_particle_ = 0;
+  /// Rate evaluations in the step being taken, and the first that saw a particle beyond skin/2
+  /// of the lists' positions (check() reports it).
+  int evaluations_in_step_ = 0;
+  std::optional<Diagnosis> stale_lists_;
   double time_ = 0;
   S last_dt_ = 0;
   SolverCounters counters_;

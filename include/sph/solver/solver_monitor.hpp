@@ -56,11 +56,15 @@ requires(D == 2 ||
                                    dt,
                                    closest_r2_,
                                    closest_particle_,
-                                   skin_,
                                    distributed ? std::size_t(-1) : removable,
                                    distributed ? std::size_t(-1) : fluid_now()};
   auto failure = detail::stability_check(s_, p_, facts, excluded_scratch_, marked_scratch_,
                                          [&](std::size_t i) { return part_.owned(i); });
+  if (!failure && stale_lists_) {
+    failure = std::move(stale_lists_);
+    failure->time = time_;
+    failure->step = counters_.steps;
+  }
   if constexpr (distributed) {
     failure = part_.agree_on_removals(std::move(failure), excluded_scratch_, marked_scratch_, s_,
                                       p_, removable, fluid_now());

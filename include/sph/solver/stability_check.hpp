@@ -23,7 +23,6 @@ struct StepFacts {
   S dt;                          ///< the step's dt
   S closest_r2;                  ///< smallest pair distance^2 at the last rate evaluation
   std::size_t closest_particle;  ///< the fluid particle that has it
-  S skin;                        ///< the neighbour-search skin
   std::size_t removable;         ///< fluid particles this check may still remove
   std::size_t fluid_count;       ///< fluid particles of the run (the last is never removed)
 };
@@ -70,8 +69,6 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
   };
   const S lo = p.rho0 * S(1 - m.density_band), hi = p.rho0 * S(1 + m.density_band);
   const auto& dom = p.domain;
-  S moved2 = 0;
-  std::size_t farthest = s.nb;
   for (std::size_t i = 0; i < s.nb + s.nf; ++i) {
     if (!owned(i)) continue;
     if (!std::isfinite(s.rho[i])) return fail(FailureCheck::non_finite, i, "density", s.rho[i]);
@@ -112,6 +109,28 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
       }
       continue;
     }
+  }
+  const S dmin = S(m.min_distance_fraction) * p.dx;
+  if (s.nf > 0 && f.closest_r2 < dmin * dmin) {
+    return fail(FailureCheck::particles_too_close, f.closest_particle, "distance / dx",
+                std::sqrt(f.closest_r2) / p.dx);
+  }
+  if (double(f.dt) < m.min_time_step || !std::isfinite(f.dt)) {
+    return fail(FailureCheck::time_step_collapse, s.nb, "dt", f.dt);
+  }
+  return std::nullopt;
+}
+
+/// The diagnosis moved_beyond_skin of the fluid particle of s (among those for which owned(i))
+/// farthest from where the last sort put it, if it is more than skin/2 from there; time and
+/// step are the caller's.
+template <class Store, std::floating_point S, class Owned>
+std::optional<Diagnosis> beyond_skin(const Store& s, S skin, Owned&& owned) {
+  constexpr int D = int(Store::Vector::RowsAtCompileTime);
+  S moved2 = 0;
+  std::size_t farthest = s.nb;
+  for (std::size_t i = s.nb; i < s.nb + s.nf; ++i) {
+    if (!owned(i)) continue;
     S d2 = 0;
     for (int d = 0; d < D; ++d) {
       const S dd = s.x[std::size_t(d)][i] - s.x_sorted[std::size_t(d)][i - s.nb];
@@ -122,20 +141,11 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
       farthest = i;
     }
   }
-  const S dmin = S(m.min_distance_fraction) * p.dx;
-  if (s.nf > 0 && f.closest_r2 < dmin * dmin) {
-    return fail(FailureCheck::particles_too_close, f.closest_particle, "distance / dx",
-                std::sqrt(f.closest_r2) / p.dx);
-  }
-  if (double(f.dt) < m.min_time_step || !std::isfinite(f.dt)) {
-    return fail(FailureCheck::time_step_collapse, s.nb, "dt", f.dt);
-  }
-  if (4 * moved2 > f.skin * f.skin) {
-    return fail(FailureCheck::moved_beyond_skin, farthest,
-                "displacement since the cell lists were built / (skin / 2)",
-                2 * std::sqrt(moved2) / f.skin);
-  }
-  return std::nullopt;
+  if (4 * moved2 <= skin * skin) return std::nullopt;
+  return located(Diagnosis{0, 0, FailureCheck::moved_beyond_skin, s.id[farthest],
+                           "displacement since the cell lists were built / (skin / 2)",
+                           double(2 * std::sqrt(moved2) / skin)},
+                 s, farthest);
 }
 
 }  // namespace sph::detail
