@@ -116,6 +116,9 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
                 std::sqrt(f.closest_r2) / p.dx);
   }
   if (double(f.dt) < m.min_time_step || !std::isfinite(f.dt)) {
+    // (it names no culprit; a rank of a distributed run may hold no fluid particle to name)
+    if (s.nf == 0)
+      return Diagnosis{f.time, f.step, FailureCheck::time_step_collapse, 0, "dt", f.dt};
     return fail(FailureCheck::time_step_collapse, s.nb, "dt", f.dt);
   }
   return std::nullopt;
