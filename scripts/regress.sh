@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Records the outputs of short runs that together exercise every integrator, filter, viscosity,
-# kernel, the symmetry plane and both 2D examples, for checking that a restructuring keeps the
-# results bit for bit:
+# kernel, the shifting, both boundary treatments, the symmetry plane and both 2D examples, for
+# checking that a restructuring keeps the results bit for bit:
 #   scripts/regress.sh OUT [BUILD_DIR]        # writes OUT/<run>/...
 #   diff -r --exclude=run.json OUT_BEFORE OUT_AFTER && echo identical
 # run.json holds wall-clock figures and is left out of the comparison (run.solver.json is it
@@ -43,6 +43,8 @@ dambreak case7-verlet-mls-half --case 7 --dx 0.06 --half --max-steps 200
 dambreak delta-cubic --filter delta-sph --kernel cubic --dx 0.08 --max-steps 200
 dambreak case10-sps-half --case 10 --dx 0.06 --half --max-steps 200
 dambreak impact --dx 0.08 --t-end 0.7
+dambreak case13-shifting --case 13 --dx 0.08 --max-steps 200
+dambreak case13-mdbc-half --case 13 --boundary mdbc --dx 0.06 --half --max-steps 200
 dambreak exclude --dx 0.08 --density-band 0.05 --exclude-max 100000 --t-end 0.7
 
 "${BUILD}/examples/collapse_2d/sph-collapse-2d" --per-a 20 --t-end 0.3 --out "${OUT}/collapse" \

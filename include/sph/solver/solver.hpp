@@ -3,16 +3,16 @@
 /// The weakly compressible SPH solver (Monaghan 1994; SPHysics, Gomez-Gesteira et al. 2012):
 /// continuity (Eq. 6), momentum with pressure, viscosity and gravity (Eqs. 8-13), the Tait
 /// equation of state, dynamic boundary particles, and a variable time step (Monaghan & Kos
-/// 1999). This file composes the components and runs the step; the jobs it delegates are one
-/// header each: the particle store and cell sort (particle_store.hpp), the domain's edges
-/// (domain_edges.hpp), the pair-loop machinery (pair_loop.hpp), the rate passes (fluid_pass.hpp
-/// with its per-pair body fluid_pair.hpp, boundary_pass.hpp, ghost_node_pass.hpp, sps_pass.hpp),
-/// the density filter (filter_pass.hpp), the pointwise loops (pointwise_passes.hpp), the time
-/// step's limits (time_step.hpp), input validation (validation.hpp) and the stability monitor
-/// (stability_check.hpp). The physics of each term lives in the component it belongs to.
+/// 1999). This file composes the components and declares the interface; the jobs it delegates
+/// are one header each: how a step runs (solver_step.hpp), the particle store and cell sort
+/// (particle_store.hpp), the domain's edges (domain_edges.hpp), the pair-loop machinery
+/// (pair_loop.hpp), the rate passes (fluid_pass.hpp with its per-pair body fluid_pair.hpp,
+/// boundary_pass.hpp, ghost_node_pass.hpp, sps_pass.hpp), the density filter (filter_pass.hpp), the
+/// pointwise loops (pointwise_passes.hpp), the time step's limits (time_step.hpp), input validation
+/// (validation.hpp) and the stability monitor (stability_check.hpp). The physics of each term lives
+/// in the component it belongs to.
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -31,21 +31,15 @@
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/shifting/concepts.hpp>
 #include <sph/shifting/none.hpp>
-#include <sph/solver/boundary_pass.hpp>
 #include <sph/solver/components.hpp>
 #include <sph/solver/domain_edges.hpp>
-#include <sph/solver/filter_pass.hpp>
 #include <sph/solver/fluid_pass.hpp>
-#include <sph/solver/ghost_node_pass.hpp>
-#include <sph/solver/handed_state.hpp>
 #include <sph/solver/monitor.hpp>
 #include <sph/solver/parameters.hpp>
 #include <sph/solver/particle_io.hpp>
 #include <sph/solver/particle_store.hpp>
 #include <sph/solver/partition.hpp>
 #include <sph/solver/pointwise_passes.hpp>
-#include <sph/solver/shifting_pass.hpp>
-#include <sph/solver/sps_pass.hpp>
 #include <sph/solver/stability_check.hpp>
 #include <sph/solver/time_step.hpp>
 #include <sph/solver/validation.hpp>
@@ -156,31 +150,9 @@ requires(D == 2 || D == 3) class Solver {
   /// Every particle's density rate, from the last evaluate_rates().
   S* drho() { return s_.drho.data(); }
 
-  /// d rho/dt, dv/dt and V for every particle at the current state.
-  void evaluate_rates() {
-    ++counters_.evaluations;
-    // Within a step, an evaluation after the first sees positions the lists were not built
-    // for: the monitor stops the run if one is beyond skin/2 (not seen in practice: the time
-    // step keeps the half-step drift within 0.225 skin, section 2.9 of solver.md).
-    if (evaluations_in_step_++ > 0 && !stale_lists_) {
-      stale_lists_ = detail::beyond_skin(s_, skin_, [&](std::size_t i) { return part_.owned(i); });
-    }
-    if constexpr (distributed) part_.refresh_halo(s_);
-    bound_boundary_density();
-    plane_.refresh_ghosts(s_);
-    if constexpr (uses_ghost_nodes) detail::ghost_node_pass(c_, s_, grid_, radius_, mass_);
-    update_pressure_terms();
-    if constexpr (uses_sps) {
-      detail::sps_pass(c_, s_, grid_, radius_, mass_);
-      if constexpr (distributed) part_.refresh_halo_stress(s_);
-      plane_.mirror_stress(s_);
-    }
-    auto found = detail::fluid_pass(c_, s_, grid_, radius_, mass_, p_.h, p_.gravity);
-    S closest_r2 = found.r2_min;
-    if constexpr (distributed) closest_r2 = part_.reduce_limits(found, limits_.c_max);
-    record(found, closest_r2);
-    if constexpr (BoundaryT::evolves_density) detail::boundary_pass(c_, s_, grid_, radius_, mass_);
-  }
+  /// d rho/dt, dv/dt and V for every particle at the current state: the passes in order
+  /// (solver_step.hpp).
+  void evaluate_rates();
 
   /// The next step's dt from the last rate evaluation: C min(dt_f, dt_cv) (Monaghan & Kos
   /// 1999), 0.125 h^2 / nu with laminar viscosity, and the skin limit (time_step.hpp says why).
@@ -197,47 +169,8 @@ requires(D == 2 || D == 3) class Solver {
   /// nothing; fluid particles may be moved anywhere inside the domain. With
   /// SolverParameters::adapt_threads the step runs on the full OpenMP team or on one thread,
   /// whichever the governor measured to be faster (core/thread_governor.hpp).
-  std::optional<Diagnosis> step() {
-    if (failure_) return failure_;
-    const auto started = std::chrono::steady_clock::now();
-    const int team = p_.adapt_threads ? detail::available_threads() : 1;
-    if (team != governor_.team()) governor_ = detail::ThreadGovernor(team);
-    const detail::ThreadCountScope threads(governor_.threads());
-    bool filtered = false;
-    detail::require_handed_state(s_, grid_, p_.domain);
-    sort_fluid();
-    evaluations_in_step_ = 0;
-    stale_lists_.reset();
-    const S dt = c_.integrator.step(*this);
-    bound_boundary_density();
-    // the halo's copies took the step with incomplete sums: they are set to their owners' state
-    if constexpr (distributed) part_.refresh_halo(s_);
-    // A particle that moved beyond skin/2 in the step leaves the lists short of its neighbours
-    // for what follows (shifting, the filter, probes): they are built again, and the step,
-    // whose evaluations saw valid lists, stands.
-    if (!on_every_rank(detail::within_moves(s_, skin_ * skin_ / 4)) &&
-        on_every_rank(detail::finite_positions(s_))) {
-      ++counters_.skin_sorts;
-      sort_fluid();
-    }
-    if constexpr (uses_shifting) shift_particles(dt);
-    last_dt_ = dt;
-    time_ += double(dt);
-    ++counters_.steps;
-    if constexpr (DensityT::reinitialises) {
-      if (counters_.steps % c_.density.period() == 0) {
-        reinitialise_density();
-        if constexpr (distributed) part_.refresh_halo(s_);
-        filtered = true;
-      }
-    }
-    failure_ = check(dt);
-    // A filtered step costs more than its neighbours, and the first includes set-up: neither is
-    // compared.
-    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - started;
-    governor_.record(took.count(), !filtered && counters_.steps > 1);
-    return failure_;
-  }
+  /// (solver_step.hpp)
+  std::optional<Diagnosis> step();
 
   /// Steps until time t_end, max_steps steps or a failure; calls after_step(*this) after each.
   /// Returns the diagnosis of a failure, else std::nullopt, whether t_end or max_steps ended
@@ -255,11 +188,8 @@ requires(D == 2 || D == 3) class Solver {
   /// Re-initialises the fluid density with the filter component (filter_pass.hpp); step()
   /// calls it every period() steps. Positions must be within skin/2 of where the last sort put
   /// them, which holds between steps.
-  void reinitialise_density() requires(DensityT::reinitialises) {
-    ++counters_.filter_applications;
-    counters_.mls_fallbacks +=
-        over_ranks(detail::filter_pass<D>(c_.density, c_.kernel, s_, grid_, radius_, p_.h, mass_));
-  }
+  /// (solver_step.hpp)
+  void reinitialise_density() requires(DensityT::reinitialises);
 
   // ---- checkpoint (solver_checkpoint.hpp) ----
 
@@ -395,33 +325,16 @@ requires(D == 2 || D == 3) class Solver {
 
   /// Wraps periodic axes, reflects at the symmetry plane, sorts the fluid by cell (the
   /// integrator's history follows) and rebuilds the mirror ghosts.
-  void sort_fluid() {
-    detail::wrap_periodic(s_, p_.domain);
-    plane_.reflect(s_);
-    if constexpr (distributed) part_.redistribute(s_, grid_, c_.integrator);
-    s_.sort_fluid(grid_);
-    c_.integrator.reorder(s_.full_order);
-    if constexpr (distributed) part_.after_sort(s_, grid_);
-    plane_.rebuild_ghosts(s_, grid_, radius_ + skin_);
-  }
+  /// (solver_step.hpp)
+  void sort_fluid();
 
   /// Shifts the fluid particles (shifting_pass.hpp) after a step of dt, unless a particle's
   /// position is not finite (the monitor stops the run then). Where the shift takes a particle
   /// beyond skin/2 of its last sort, the fluid is sorted again, so that the filter pass and the
   /// probes see valid lists: a shift is never a reason to stop. Distributed, both decisions are
   /// every rank's.
-  void shift_particles(S dt) requires uses_shifting {
-    const S limit2 = skin_ * skin_ / 4;
-    if (!on_every_rank(detail::within_moves(s_, limit2))) return;
-    detail::shifting_pass(c_.shifting, c_.kernel, s_, grid_, radius_, mass_, dt, shift_);
-    // the halo's copies were shifted by stale values: they are set to their owners' shift
-    if constexpr (distributed) part_.refresh_halo(s_);
-    if (!on_every_rank(detail::within_moves(s_, limit2)) &&
-        on_every_rank(detail::finite_positions(s_))) {
-      ++counters_.shift_sorts;
-      sort_fluid();
-    }
-  }
+  /// (solver_step.hpp)
+  void shift_particles(S dt) requires uses_shifting;
 
   /// Keeps what the fluid pass found for the time step and the monitor; closest_r2: the
   /// smallest pair distance^2 of the whole run (in a distributed run, over every rank).
@@ -464,3 +377,4 @@ requires(D == 2 || D == 3) class Solver {
 
 #include <sph/solver/solver_checkpoint.hpp>
 #include <sph/solver/solver_monitor.hpp>
+#include <sph/solver/solver_step.hpp>
