@@ -91,8 +91,10 @@ double dx_for(long n) {
 template <class S>
 sph::InitialParticles<S, D> marin(double dx, bool ghost_nodes) {
   const auto& sc = marin_scene();
+  const float h = 1.3f * float(dx);
   const auto f = dambreak::scene_particles(
-      sc, float(dx), sph::Tait<float>(float(sc.rho0), float(sc.sound_speed())), 0.0f, ghost_nodes);
+      sc, float(dx), sph::Tait<float>(float(sc.rho0), float(sc.sound_speed())),
+      dambreak::wall_layers(sc, float(dx), h, ghost_nodes), 0.0f, ghost_nodes);
   if constexpr (std::is_same_v<S, float>) {
     return f;
   } else {
@@ -355,7 +357,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("sph_version", sph::version_string);
   benchmark::AddCustomContext("scene",
                               "MARIN 3D dam break (examples/dambreak), Wendland C2, "
-                              "h = 1.3 dx, Tait, dynamic boundaries, 2 layers");
+                              "h = 1.3 dx, Tait, dynamic boundaries, 2 layers (mdbc: 3)");
   benchmark::AddCustomContext("omp_procs", std::to_string(hardware_threads()));
 #if defined(__AVX512F__)
   benchmark::AddCustomContext("compaction", "AVX-512 compress (float), scalar (double)");

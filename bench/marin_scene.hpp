@@ -32,7 +32,7 @@ inline const Scene& marin(double dx_d) {
   domain.lo = sph::Vec<S, D>(-margin, -margin, -margin);
   domain.hi = sph::Vec<S, D>(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
   const S reach = S(2) * h + sph::default_skin(h, S(0.2));
-  Scene scene{dambreak::scene_particles(sc, dx, eos, S(0), false),
+  Scene scene{dambreak::scene_particles(sc, dx, eos, sc.wall_layers, S(0), false),
               sph::CellGrid<S, D>(domain, reach)};
   return memo.emplace(dx_d, std::move(scene)).first->second;
 }

@@ -71,6 +71,41 @@ TEST_CASE("scene: tank walls and box obstacles have the expected layers") {
   CHECK(block.size() == 100 - 16);
 }
 
+TEST_CASE("scene: wall_layers_for covers the kernel support of a particle at the wall surface") {
+  // Brute force: a particle at the middle of the floor's surface (y = 0) of a tank whose walls
+  // have `layers` layers, and every point of the tank's lattice below the surface within the
+  // support; the walls cover the support when every one of those points is a wall particle.
+  const double dx = 0.1;
+  const sph::Box<double, 2> tank{{0, 0}, {1, 1}};
+  auto covered = [&](double support, int layers) {
+    const auto walls = sph::tank_walls(tank, dx, layers, true);
+    const V2 surface(0.5, 0);
+    for (int i = -15; i < 25; ++i) {
+      for (int j = -15; j < 0; ++j) {
+        const V2 p((i + 0.5) * dx, (j + 0.5) * dx);
+        if ((p - surface).norm() >= support) continue;
+        bool present = false;
+        for (const V2& w : walls) present = present || (w - p).norm() < 1e-9;
+        if (!present) return false;
+      }
+    }
+    return true;
+  };
+  for (const double ratio : {0.4, 1.0, 1.7, 2.0, 2.6, 3.0, 3.2, 4.4}) {
+    CAPTURE(ratio);
+    const int layers = sph::wall_layers_for(ratio * dx, dx);
+    CHECK(covered(ratio * dx, layers));
+    // and no fewer do
+    if (layers > 1) CHECK_FALSE(covered(ratio * dx, layers - 1));
+  }
+  // Wendland C2 and the cubic spline at h = 1.3 dx: 3 layers, one more than the paper's 2.
+  CHECK(sph::wall_layers_for(2.6f * 0.04f, 0.04f) == 3);
+  CHECK(error_of([] { sph::wall_layers_for(0.0, 0.1); }).find("support = 0") != std::string::npos);
+  CHECK(error_of([] { sph::wall_layers_for(0.1, -1.0); }).find("dx = -1") != std::string::npos);
+  CHECK(error_of([] { sph::wall_layers_for(1.2, 0.1); }).find("support / dx = 12") !=
+        std::string::npos);
+}
+
 TEST_CASE("scene: bad lattice and wall input names the parameter") {
   const sph::Box<double, 2> box{{0, 0}, {1, 1}};
   CHECK(error_of([&] { sph::fill_box(box, 0.0); }).find("dx = 0") != std::string::npos);

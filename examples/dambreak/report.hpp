@@ -28,6 +28,7 @@ struct RunResult {
   double failure_time = NAN;
   double dx = 0, h = 0, c0 = 0;
   std::size_t fluid = 0, boundary = 0;
+  int wall_layers = 0;  // layers of the walls and obstacles as built (setup.hpp wall_layers)
   long steps = 0;
   double simulated_time = 0;
   double wall_seconds = 0;
@@ -115,6 +116,7 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   run["courant"] = json_number(o.courant);
   run["particles"] = {
       {"fluid", r.fluid}, {"boundary", r.boundary}, {"total", r.fluid + r.boundary}};
+  run["wall_layers"] = r.wall_layers;
   run["t_end"] = json_number(o.t_end);
   run["simulated_time"] = json_number(r.simulated_time);
   run["steps"] = r.steps;

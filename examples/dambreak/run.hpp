@@ -76,8 +76,9 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   const sph::Tait<S> eos(S(sc.rho0), c0);
   // What Solver::reach() will be: the kernel's support radius 2h plus the default skin.
   const S reach = S(2) * h + sph::default_skin(h, S(o.courant));
+  const int layers = wall_layers(sc, dx, h, Solver::uses_ghost_nodes);
   const auto particles =
-      scene_particles(sc, dx, eos, o.half ? reach : S(0), Solver::uses_ghost_nodes);
+      scene_particles(sc, dx, eos, layers, o.half ? reach : S(0), Solver::uses_ghost_nodes);
   if (particles.fluid.empty()) {
     throw std::invalid_argument("scene " + sc.file +
                                 ": no fluid particle at dx = " + sph::detail::format_value(o.dx) +
@@ -100,6 +101,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.c0 = double(c0);
   r.fluid = particles.fluid.size();
   r.boundary = particles.boundary.size();
+  r.wall_layers = layers;
   r.threads = o.threads;
   r.ranks = part.ranks();
   r.spill = solver.parameters().monitor;

@@ -17,17 +17,26 @@ using S = float;
 constexpr int D = 3;
 using Vector = sph::Vec<S, D>;
 
+/// The wall layers a run builds: the scene's wall_layers, and with ghost_nodes (mDBC) at least
+/// the layers that hold the kernel support 2h of a particle at the wall surface
+/// (sph::wall_layers_for: 3 at h = 1.3 dx), as the modified dynamic boundary assumes.
+inline int wall_layers(const Scene& sc, S dx, S h, bool ghost_nodes) {
+  return ghost_nodes ? std::max(sc.wall_layers, sph::wall_layers_for(S(2) * h, dx))
+                     : sc.wall_layers;
+}
+
 /// Fluid and boundary particles of a scene at spacing dx: the tank's floor and walls (open
-/// top, up to the scene's wall_top()) and the obstacles, each wall_layers layers of dynamic
-/// boundary particles, and the water column at its hydrostatic density. With half_reach > 0 only
-/// the half y < width/2 is kept: fluid below the symmetry plane, and boundary particles up to
-/// half_reach beyond it, which see the fluid's mirror images. With ghost_nodes (mDBC) every
-/// boundary particle gets its ghost offset and the obstacles are solid (no fluid can get into a
-/// hollow shell). Water inside an obstacle, or within dx/2 of its faces, is left out, so that it
-/// starts at least dx from the obstacle's particles (the fluid may then be empty: run_scene refuses
-/// that, by name).
+/// top, up to the scene's wall_top()) and the obstacles, each `layers` layers of dynamic
+/// boundary particles (wall_layers), and the water column at its hydrostatic density. With
+/// half_reach > 0 only the half y < width/2 is kept: fluid below the symmetry plane, and boundary
+/// particles up to half_reach beyond it, which see the fluid's mirror images. With ghost_nodes
+/// (mDBC) every boundary particle gets its ghost offset and the obstacles are solid (no fluid can
+/// get into a hollow shell). Water inside an obstacle, or within dx/2 of its faces, is left out, so
+/// that it starts at least dx from the obstacle's particles (the fluid may then be empty: run_scene
+/// refuses that, by name).
 inline sph::InitialParticles<S, D> scene_particles(const Scene& sc, S dx, const sph::Tait<S>& eos,
-                                                   S half_reach = 0, bool ghost_nodes = false) {
+                                                   int layers, S half_reach = 0,
+                                                   bool ghost_nodes = false) {
   auto vec = [](const Point& p) { return Vector(S(p[0]), S(p[1]), S(p[2])); };
   sph::InitialParticles<S, D> init;
   sph::Box<S, D> water{vec(sc.water_min), vec(sc.water_max)};
@@ -57,7 +66,7 @@ inline sph::InitialParticles<S, D> scene_particles(const Scene& sc, S dx, const 
     init.boundary_ghost_offset = std::move(kept_offsets);
   };
   const sph::Box<S, D> tank{Vector(0, 0, 0), vec(sc.tank)};
-  init.boundary = sph::tank_walls(tank, dx, sc.wall_layers, true);
+  init.boundary = sph::tank_walls(tank, dx, layers, true);
   if (ghost_nodes) init.boundary_ghost_offset = sph::ghost_offsets_inside(tank, init.boundary);
   // The walls stop at the scene's wall_height: the rows above it are left out of the lattice
   // of the whole tank, so that the rest are where they would be without it.
@@ -65,8 +74,7 @@ inline sph::InitialParticles<S, D> scene_particles(const Scene& sc, S dx, const 
   keep_boundary([&](const Vector& p) { return p[2] <= wall_top; });
   for (const auto& o : sc.obstacles) {
     const sph::Box<S, D> b{vec(o.min), vec(o.max)};
-    const auto box =
-        ghost_nodes ? sph::fill_box(b, dx) : sph::box_obstacle(b, dx, sc.wall_layers, true);
+    const auto box = ghost_nodes ? sph::fill_box(b, dx) : sph::box_obstacle(b, dx, layers, true);
     init.boundary.insert(init.boundary.end(), box.begin(), box.end());
     if (ghost_nodes) {
       const auto offsets = sph::ghost_offsets_outside(b, box, true);
@@ -81,7 +89,7 @@ inline sph::InitialParticles<S, D> scene_particles(const Scene& sc, S dx, const 
   // Walls beside the still water start at its hydrostatic density, so the reservoir is at rest:
   // the water's box, widened by the wall thickness on each side where it touches the tank.
   Point lo = sc.water_min, hi = sc.water_max;
-  const double wall = (sc.wall_layers + 1) * double(dx);
+  const double wall = (layers + 1) * double(dx);
   for (std::size_t k = 0; k < 2; ++k) {
     if (lo[k] <= 0) lo[k] = -wall;
     if (hi[k] >= sc.tank[k]) hi[k] = sc.tank[k] + wall;
@@ -98,7 +106,7 @@ inline double dx_for_particles(const Scene& sc, double particles) {
   double lo = 0.004, hi = 0.2;
   for (int it = 0; it < 30; ++it) {
     const double mid = std::sqrt(lo * hi);
-    const auto init = scene_particles(sc, S(mid), eos);
+    const auto init = scene_particles(sc, S(mid), eos, sc.wall_layers);
     const double n = double(init.fluid.size() + init.boundary.size());
     (n > particles ? lo : hi) = mid;
   }

@@ -53,6 +53,26 @@ std::vector<Vec<S, D>> box_obstacle(const Box<S, D>& b, S dx, int layers, bool o
   return out;
 }
 
+/// The wall layers a particle needs so that its kernel support, of radius `support` (2h for
+/// Wendland C2 and the cubic spline), lies within wall particles wherever it stands on the
+/// fluid's side of the wall surface: layer k (k = 1, 2, ...) lies (k - 1/2) dx beyond the
+/// surface (tank_walls), so a particle on the surface reaches the layers with (k - 1/2) dx <
+/// support, ceil(support / dx - 1/2) of them, at least 1. With h = 1.3 dx that is 3 layers; two
+/// leave the outer 0.1 dx of the support of a particle at the wall without wall particles. The
+/// modified dynamic boundary (English et al. 2022) assumes the full support is covered.
+/// Throws sph::invalid_argument naming support or dx if either is not positive and finite, or
+/// if more than 10 layers would be needed.
+template <std::floating_point S>
+int wall_layers_for(S support, S dx) {
+  detail::require(std::isfinite(support) && support > 0, "support", support,
+                  "must be positive and finite (the kernel's support radius, m)");
+  detail::require(std::isfinite(dx) && dx > 0, "dx", dx, "must be positive and finite");
+  const S layers = std::max(S(1), std::ceil(support / dx - S(0.5)));
+  detail::require(layers <= 10, "support / dx", support / dx,
+                  "must be at most 10.5: tank_walls and box_obstacle build up to 10 layers");
+  return int(layers);
+}
+
 /// Ghost-node offsets of the walls of a tank whose inside is box b (tank_walls): for each
 /// point p outside b, 2 (q - p) with q the point of b nearest to p, so the ghost node is p's
 /// mirror image across the wall surface, and across the edge or corner for points beside one
