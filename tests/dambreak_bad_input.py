@@ -109,6 +109,8 @@ table = [
      "fluid.density = -1000: must be in [1, 1e5]"),
     (["--scene", scene("dx", good.replace("dx = 0.04", "dx = 0"))],
      "run.dx = 0: must be a spacing in [0.005, 0.2] m"),
+    (["--scene", scene("window", good.replace("sensor_window = 0.0 ", "sensor_window = 0.5 "))],
+     "run.sensor_window = 0.5: must be in [0, 0.1] s; 0 = instantaneous readings"),
     (["--scene", scene("layers", good.replace("wall_layers = 2", "wall_layers = 2.5"))],
      "tank.wall_layers = 2.5: must be an integer in 1..10"),
     (["--scene", scene("wall_height", good.replace("wall_layers = 2", "wall_layers = 2\nwall_height = 1.5"))],

@@ -96,6 +96,46 @@ run(["--resume", os.path.join(folder("W2"), "checkpoint.sphc"), "--wall-factor",
 print(f"checkpoint with --wall-factor 0.5: stopped at step {wf_steps // 2} of {wf_steps}, "
       "resumed: outputs bitwise identical; changing it on resuming is refused")
 
+# A sensor time window (the scene's run.sensor_window): the readings of the window are part of
+# the checkpoint, so the resumed run writes the same means. A floor sensor under the reservoir
+# reads the water from the start (the box's sensors stay dry in 0.1 s).
+source_scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples",
+                            "dambreak", "marin.toml")
+scene_text = open(source_scene).read()
+assert "sensor_window = 0.0 " in scene_text and 'file = "data/' in scene_text
+scene_text = scene_text.replace('file = "data/', 'file = "' +
+                                os.path.dirname(os.path.abspath(source_scene)) + '/data/')
+scene_text += '\n[[sensor]]\nname = "F1"\nposition = [2.6, 0.5, 0.0]\nnormal = [0.0, 0.0, 1.0]\n'
+for name, window in [("instant", "0.0 "), ("windowed", "0.01")]:
+    with open(os.path.join(root, name + ".toml"), "w") as f:
+        f.write(scene_text.replace("sensor_window = 0.0 ", "sensor_window = " + window))
+tw = common + ["--t-end", "0.05", "--threads", "2", "--scene", os.path.join(root, "windowed.toml")]
+run(tw + ["--out", folder("T")], 0)
+tw_steps = json.load(open(os.path.join(folder("T"), "run.json")))["steps"]
+run(tw + ["--max-steps", str(tw_steps // 2), "--checkpoint-every", "0.01", "--out", folder("T2")], 0)
+run(["--resume", os.path.join(folder("T2"), "checkpoint.sphc"), "--max-steps", "100000000",
+     "--no-progress"], 0)
+same_outputs(folder("T"), folder("T2"))
+run(common + ["--t-end", "0.05", "--threads", "2", "--scene", os.path.join(root, "instant.toml"),
+              "--out", folder("T0")], 0)
+t_json = json.load(open(os.path.join(folder("T"), "run.json")))
+assert t_json["sensor_reading"]["time_window"] == 0.01, t_json["sensor_reading"]
+assert filecmp.cmp(os.path.join(folder("T"), "gauges.csv"), os.path.join(folder("T0"), "gauges.csv"),
+                   shallow=False), "the window changes the pressures only"
+
+
+def floor_sensor(d):
+    rows = [line.split(",") for line in open(os.path.join(d, "pressure.csv")).read().split()[1:]]
+    return [(float(r[0]), float(r[-1])) for r in rows]
+
+
+windowed, instant = floor_sensor(folder("T")), floor_sensor(folder("T0"))
+assert [t for t, _ in windowed] == [t for t, _ in instant]
+assert min(p for _, p in windowed) > 1000, "the floor sensor is wet throughout"
+assert windowed != instant, "the window averages the readings"
+print(f"sensor time window 0.01 s: stopped at step {tw_steps // 2} of {tw_steps}, resumed: "
+      "outputs bitwise identical; the gauges are those without a window")
+
 # Removing particles instead of stopping (--exclude-max): a density band of 1.2 % is left by
 # some 50 fluid particles in 0.1 s (the first at about 0.037 s, before the halfway stop). The
 # run completes, lists each removal, and stopping and resuming it changes nothing.

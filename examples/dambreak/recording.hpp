@@ -40,6 +40,7 @@ class Recorder {
         pvd_(std::filesystem::path(o.out) / "particles.pvd") {
     heights_.columns.resize(gauges_.size());
     pressures_.columns.resize(sensors_.size());
+    windows_.assign(sensors_.size(), sph::TimeWindowMean(o.scene.sensor_window));
     if (o.half) {
       const double plane = o.scene.tank[1] / 2;
       for (auto& gg : gauges_) gg.y = std::min(gg.y, 2 * plane - gg.y);
@@ -82,6 +83,7 @@ class Recorder {
     for (auto& c : heights_.columns) in.values(c, heights_.t.size(), "gauge series");
     pressures_.t = in.values_up_to<double>(std::size_t(-1), "pressure times");
     for (auto& c : pressures_.columns) in.values(c, pressures_.t.size(), "pressure series");
+    for (auto& w : windows_) w.load(in);
   }
 
   /// After read(): cuts gauges.csv and pressure.csv back to their size at the checkpoint (rows
@@ -120,11 +122,22 @@ class Recorder {
     for (const auto& c : heights_.columns) w.values(c);
     w.values(pressures_.t);
     for (const auto& c : pressures_.columns) w.values(c);
+    for (const auto& window : windows_) window.save(w);
+  }
+
+  /// With a sensor time window (the scene's run.sensor_window > 0): reads every sensor at the
+  /// solver's time, for the window means that sample() writes. Called after every step, and at
+  /// the start, on every rank (the reading is collective); without a window it does nothing.
+  template <class Solver>
+  void read_sensors(const Solver& s) {
+    if (scene_.sensor_window <= 0) return;
+    for (std::size_t k = 0; k < sensors_.size(); ++k) windows_[k].add(s.time(), sensor(s, k));
   }
 
   /// A row of gauges.csv and of pressure.csv at the solver's time: the water height at each
   /// gauge (sph::water_height up to the top of the tank) and the pressure at each sensor
-  /// (sph::wall_pressure).
+  /// (sph::wall_pressure), or with a sensor time window its mean over the window
+  /// (sph::TimeWindowMean of the readings read_sensors took, the last at this time).
   template <class Solver>
   void sample(const Solver& s) {
     const double t = s.time();
@@ -140,12 +153,7 @@ class Recorder {
     pressure_file_ << t;
     pressures_.t.push_back(t);
     for (std::size_t k = 0; k < sensors_.size(); ++k) {
-      const Point& x = sensors_[k].position;
-      const Point& n = sensors_[k].normal;
-      sph::WallPressureSettings reading = sensor_reading_;
-      reading.face_diameter = sensors_[k].face_diameter;
-      const double pk = sph::wall_pressure(s, Eigen::Vector3d(x[0], x[1], x[2]),
-                                           Eigen::Vector3d(n[0], n[1], n[2]), reading);
+      const double pk = scene_.sensor_window > 0 ? windows_[k].mean() : sensor(s, k);
       pressure_file_ << ',' << pk;
       pressures_.columns[k].push_back(pk);
     }
@@ -243,6 +251,17 @@ class Recorder {
   const Series& pressures() const { return pressures_; }
 
  private:
+  /// Sensor k's reading now (sph::wall_pressure over its face; collective).
+  template <class Solver>
+  double sensor(const Solver& s, std::size_t k) const {
+    const Point& x = sensors_[k].position;
+    const Point& n = sensors_[k].normal;
+    sph::WallPressureSettings reading = sensor_reading_;
+    reading.face_diameter = sensors_[k].face_diameter;
+    return sph::wall_pressure(s, Eigen::Vector3d(x[0], x[1], x[2]),
+                              Eigen::Vector3d(n[0], n[1], n[2]), reading);
+  }
+
   /// Throws std::runtime_error naming gauges.csv or pressure.csv if it could not be opened.
   void check_open() const {
     for (auto [file, path] :
@@ -260,6 +279,7 @@ class Recorder {
   sph::WallPressureSettings sensor_reading_;  // the library's defaults (run.json says them)
   std::vector<Sensor> sensors_;               // idem
   Series heights_, pressures_;
+  std::vector<sph::TimeWindowMean> windows_;  // per sensor, with the scene's sensor_window
   std::ofstream gauges_file_, pressure_file_;
   std::ofstream balance_file_;  // balance.csv of a distributed run (rank 0)
   std::uint64_t gauges_bytes_ = 0, pressure_bytes_ = 0;  // at the checkpoint resumed from

@@ -106,10 +106,13 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
       {"method",
        "Shepard interpolation of the fluid pressure at offset_h smoothing lengths from the face "
        "along its normal (sph::wall_pressure); 0 where the kernel sum is below min_kernel_sum; "
-       "with a face_diameter above 0, the area mean of such readings over the sensor's face"},
+       "with a face_diameter above 0, the area mean of such readings over the sensor's face; "
+       "with a time_window above 0, each sample the mean of the readings at every step over "
+       "the last time_window seconds (sph::TimeWindowMean)"},
       {"offset_h", sensor.offset_h},
       {"min_kernel_sum", sensor.min_kernel_sum},
-      {"face_diameter", faces}};
+      {"face_diameter", faces},
+      {"time_window", o.scene.sensor_window}};
   run["dx"] = json_number(r.dx);
   run["h"] = json_number(r.h);
   run["c0"] = json_number(r.c0);

@@ -135,6 +135,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   const double t_start = solver.time();
   auto last_print = t0;
   auto observe = [&](const Solver& s) {
+    rec.read_sensors(s);
     if (s.time() >= when.next_sample) {
       rec.sample(s);
       when.next_sample += o.sample_every;

@@ -58,6 +58,7 @@ struct Scene {
   std::vector<Obstacle> obstacles;
   double rho0 = 1000, g = 9.81, c0 = 0, nu = 1e-6;
   double dx = 0.04, t_end = 1.5, sample_every = 0.002, vtk_every = 0;
+  double sensor_window = 0;  // pressure sensors' time window [s]; 0: instantaneous readings
   std::vector<Gauge> gauges;
   std::vector<Sensor> sensors;
   std::string measured_file;                  // absolute path, or "" for none
@@ -108,7 +109,9 @@ struct Scene {
       pt(o.max);
     }
     os << "fluid " << rho0 << ' ' << g << ' ' << c0 << ' ' << nu << "; run " << dx << ' ' << t_end
-       << ' ' << sample_every << ' ' << vtk_every << ';';
+       << ' ' << sample_every << ' ' << vtk_every;
+    if (sensor_window > 0) os << " sensor_window " << sensor_window;
+    os << ';';
     for (const auto& gg : gauges) os << "gauge " << gg.name << ' ' << gg.x << ' ' << gg.y << ';';
     for (const auto& s : sensors) {
       os << "sensor " << s.name << ' ';
@@ -332,6 +335,8 @@ inline Scene parse_scene(std::string_view text, const std::string& path) {
     s.sample_every =
         t.number("sample_every", 0.002, false, 0, 0.01, true, "must be in (0, 0.01] s");
     s.vtk_every = t.number("vtk_every", 0, false, 0, 20, false, "must be in [0, 20] s; 0 = none");
+    s.sensor_window = t.number("sensor_window", 0, false, 0, 0.1, false,
+                               "must be in [0, 0.1] s; 0 = instantaneous readings");
     t.no_other_keys();
   }
   std::set<std::string> names;

@@ -70,5 +70,6 @@
 #include <sph/probe/interpolation.hpp>
 #include <sph/probe/gauge.hpp>
 #include <sph/probe/pressure_sensor.hpp>
+#include <sph/probe/time_window.hpp>
 #include <sph/io/checkpoint.hpp>
 #include <sph/io/vtk.hpp>
