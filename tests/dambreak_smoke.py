@@ -98,6 +98,20 @@ assert res.returncode == 0, f"mdbc run: exit status {res.returncode}: {res.stder
 run_mdbc = json.load(open(os.path.join(out_mdbc, "run.json")))
 assert run_mdbc["status"] == "completed", run_mdbc["status"]
 assert "mDBC" in run_mdbc["composition"]["boundary"], run_mdbc["composition"]
+# mDBC walls hold the kernel support 2h = 2.6 dx of a particle at the wall: 3 layers, the
+# scene's 2 with DBC.
+assert run_mdbc["wall_layers"] == 3 and run["wall_layers"] == 2, (run_mdbc["wall_layers"],
+                                                                   run["wall_layers"])
+# --case 13, the recommended composition, is what --help and docs/dambreak.md say; options after
+# it override its values.
+for extra, alpha, xsph in [([], 0.0, 0.0), (["--alpha", "0.01", "--xsph", "0.5"], 0.01, 0.5)]:
+    out_13 = scratch("case13-")
+    res = subprocess.run([exe, "--case", "13"] + extra + ["--dx", "0.08", "--max-steps", "3",
+                          "--out", out_13, "--no-progress"], capture_output=True, text=True)
+    assert res.returncode == 0, f"case 13 run: exit status {res.returncode}: {res.stderr}"
+    c = json.load(open(os.path.join(out_13, "run.json")))["composition"]
+    assert (c["integrator"], c["filter"], c["viscosity"], c["shifting"], c["alpha"], c["xsph"]) == \
+        ("symplectic", "delta-sph", "artificial", "fickian", alpha, xsph), c
 assert run_mdbc["spill_limits"]["y"][1] is None, "nothing spills across the symmetry plane"
 # A scene whose walls stop at wall_height, above anything the flow reaches in this run: the same
 # particles but the rows above, and bit for bit the same gauges and sensors.

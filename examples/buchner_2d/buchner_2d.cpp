@@ -37,8 +37,8 @@ constexpr int D = 2;
 using V = sph::Vec<S, D>;
 using Kernel = sph::WendlandC2<S, D>;
 /// Symplectic + delta-SPH + artificial viscosity + Fickian shifting, the components of the
-/// MARIN scene's case 13 (docs/dambreak.md) with alpha 0.02 and no XSPH, with dynamic (dbc) or
-/// modified dynamic (mdbc) boundary particles.
+/// MARIN scene's case 13 (docs/dambreak.md, there with alpha 0) with alpha 0.02, no XSPH, dynamic
+/// (dbc) or modified dynamic (mdbc) boundary particles.
 template <class Boundary>
 using BuchnerSolver =
     sph::Solver<S, D, Kernel, sph::Tait<S>, sph::ArtificialViscosity<S>, sph::DeltaSph<S>,

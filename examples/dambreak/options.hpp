@@ -46,9 +46,14 @@ struct Options {
 };
 
 /// The library's recommended composition for this scene, case 13 (docs/dambreak.md, "Case 13"):
-/// symplectic, delta-SPH, artificial viscosity alpha = recommended_alpha, Fickian shifting.
+/// symplectic, delta-SPH, Fickian shifting, the artificial-viscosity term with alpha =
+/// recommended_alpha (0: none; delta-SPH and shifting keep it stable) and XSPH epsilon
+/// recommended_xsph (0: none). Until 2026-12-21 it was alpha 0.01 with XSPH 0.5; without both,
+/// the NRMSE of H2 and H4 is lower at every spacing measured (docs/validation.md, "Shifting,
+/// case 13 and the late waves").
 inline constexpr int recommended_case = 13;
-inline constexpr double recommended_alpha = 0.01;
+inline constexpr double recommended_alpha = 0;
+inline constexpr double recommended_xsph = 0;
 
 /// The seed paper's case n in 1..12: 1-4 predictor-corrector, 5-8 Verlet, 9-12 symplectic; in
 /// each group (no filter, artificial), (no filter, laminar+sps), (MLS, artificial), (MLS,
@@ -62,6 +67,7 @@ inline void apply_case(Options& o, int n) {
     o.kernel = "wendland";
     o.shifting = "fickian";
     o.alpha = recommended_alpha;
+    o.xsph = recommended_xsph;
     return;
   }
   static const char* integrators[3] = {"predictor-corrector", "verlet", "symplectic"};

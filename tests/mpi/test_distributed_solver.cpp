@@ -196,7 +196,7 @@ TEST_CASE(
 
 TEST_CASE(
     "distributed solver: bit for bit one process with Fickian shifting (float, symplectic, "
-    "artificial, delta-SPH, XSPH: case 13's composition)") {
+    "artificial, delta-SPH, XSPH: the former case 13's composition)") {
   using S = float;
   using P = Pair<S, sph::ArtificialViscosity<S>, sph::DeltaSph<S>, sph::Symplectic<S, 3>,
                  sph::Xsph<S>, sph::FickianShifting<S, 3>>;
