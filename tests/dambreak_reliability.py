@@ -48,6 +48,20 @@ def same_outputs(a, b):
     return len(files)
 
 
+def straight_and_resumed(args, name):
+    """Runs args straight into folder name, and stopped halfway (with checkpoints every 0.01 s)
+    and resumed into name + "2"; checks that both write the same outputs, bit for bit, and
+    returns the straight run's step count."""
+    run(args + ["--out", folder(name)], 0)
+    total = json.load(open(os.path.join(folder(name), "run.json")))["steps"]
+    run(args + ["--max-steps", str(total // 2), "--checkpoint-every", "0.01",
+                "--out", folder(name + "2")], 0)
+    run(["--resume", os.path.join(folder(name + "2"), "checkpoint.sphc"), "--max-steps",
+         "100000000", "--no-progress"], 0)
+    same_outputs(folder(name), folder(name + "2"))
+    return total
+
+
 # Determinism: three straight runs, two on 2 threads and one on 1.
 run(common + ["--t-end", T_END, "--threads", "2", "--out", folder("A")], 0)
 run(common + ["--t-end", T_END, "--threads", "2", "--out", folder("A2")], 0)
@@ -70,26 +84,14 @@ assert b["status"] == "completed" and b["steps"] == steps and b["resumed_from"] 
 print(f"checkpoint: stopped at step {steps // 2} of {steps}, resumed: outputs bitwise identical")
 
 # The same with the symmetry plane (--half): its mirror ghosts are rebuilt on resuming.
-half = common + ["--t-end", "0.05", "--threads", "2", "--half"]
-run(half + ["--out", folder("H")], 0)
-half_steps = json.load(open(os.path.join(folder("H"), "run.json")))["steps"]
-run(half + ["--max-steps", str(half_steps // 2), "--checkpoint-every", "0.01",
-            "--out", folder("H2")], 0)
-run(["--resume", os.path.join(folder("H2"), "checkpoint.sphc"), "--max-steps", "100000000",
-     "--no-progress"], 0)
-same_outputs(folder("H"), folder("H2"))
+half_steps = straight_and_resumed(common + ["--t-end", "0.05", "--threads", "2", "--half"], "H")
 print(f"checkpoint with --half: stopped at step {half_steps // 2} of {half_steps}, resumed: "
       "outputs bitwise identical")
 
 # A composition option the signature holds only when it is not its default (--wall-factor):
 # resuming keeps it, and the resumed run is the straight one.
-wf = common + ["--t-end", "0.05", "--threads", "2", "--wall-factor", "0.5"]
-run(wf + ["--out", folder("W")], 0)
-wf_steps = json.load(open(os.path.join(folder("W"), "run.json")))["steps"]
-run(wf + ["--max-steps", str(wf_steps // 2), "--checkpoint-every", "0.01", "--out", folder("W2")], 0)
-run(["--resume", os.path.join(folder("W2"), "checkpoint.sphc"), "--max-steps", "100000000",
-     "--no-progress"], 0)
-same_outputs(folder("W"), folder("W2"))
+wf_steps = straight_and_resumed(
+    common + ["--t-end", "0.05", "--threads", "2", "--wall-factor", "0.5"], "W")
 w2 = json.load(open(os.path.join(folder("W2"), "run.json")))
 assert w2["composition"]["wall_factor"] == 0.5, w2["composition"]
 run(["--resume", os.path.join(folder("W2"), "checkpoint.sphc"), "--wall-factor", "1"], 2)
@@ -109,13 +111,9 @@ scene_text += '\n[[sensor]]\nname = "F1"\nposition = [2.6, 0.5, 0.0]\nnormal = [
 for name, window in [("instant", "0.0 "), ("windowed", "0.01")]:
     with open(os.path.join(root, name + ".toml"), "w") as f:
         f.write(scene_text.replace("sensor_window = 0.0 ", "sensor_window = " + window))
-tw = common + ["--t-end", "0.05", "--threads", "2", "--scene", os.path.join(root, "windowed.toml")]
-run(tw + ["--out", folder("T")], 0)
-tw_steps = json.load(open(os.path.join(folder("T"), "run.json")))["steps"]
-run(tw + ["--max-steps", str(tw_steps // 2), "--checkpoint-every", "0.01", "--out", folder("T2")], 0)
-run(["--resume", os.path.join(folder("T2"), "checkpoint.sphc"), "--max-steps", "100000000",
-     "--no-progress"], 0)
-same_outputs(folder("T"), folder("T2"))
+tw_steps = straight_and_resumed(
+    common + ["--t-end", "0.05", "--threads", "2", "--scene", os.path.join(root, "windowed.toml")],
+    "T")
 run(common + ["--t-end", "0.05", "--threads", "2", "--scene", os.path.join(root, "instant.toml"),
               "--out", folder("T0")], 0)
 t_json = json.load(open(os.path.join(folder("T"), "run.json")))
