@@ -334,7 +334,7 @@ requires(D == 2 || D == 3) class Solver {
   /// probes see valid lists: a shift is never a reason to stop. Distributed, both decisions are
   /// every rank's.
   /// (solver_step.hpp)
-  void shift_particles(S dt) requires uses_shifting;
+  void shift_particles(S dt) requires(ShiftingT::enabled);
 
   /// Keeps what the fluid pass found for the time step and the monitor; closest_r2: the
   /// smallest pair distance^2 of the whole run (in a distributed run, over every rank).

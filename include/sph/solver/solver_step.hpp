@@ -134,9 +134,10 @@ template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState
           ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
           IntegratorFor<S, D> IntegratorT, BoundaryFor<D> BoundaryT, TransportCorrection TransportT,
           ParticleShifting<D> ShiftingT, TensileTreatment TensileT, class PartitionT>
-requires(D == 2 || D == 3) void Solver<S, D, KernelT, EosT, ViscosityT, DensityT, IntegratorT,
-                                       BoundaryT, TransportT, ShiftingT, TensileT,
-                                       PartitionT>::shift_particles(S dt) requires uses_shifting {
+requires(D == 2 ||
+         D == 3) void Solver<S, D, KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT,
+                             TransportT, ShiftingT, TensileT,
+                             PartitionT>::shift_particles(S dt) requires(ShiftingT::enabled) {
   const S limit2 = skin_ * skin_ / 4;
   if (!on_every_rank(detail::within_moves(s_, limit2))) return;
   detail::shifting_pass(c_.shifting, c_.kernel, s_, grid_, radius_, mass_, dt, shift_);
