@@ -18,6 +18,9 @@
 //                        redistribution, 4 bytes per copy for the refresh plan (migration itself,
 //                        a few particles a step, not counted)
 //   imbalance            largest work over the mean
+//   far_extra_max        with mdbc = 1 (the particle set of --boundary mdbc): the halo copies
+//                        that mDBC's ghost nodes add to a rank's 3^D halo (FarRead), largest
+//                        rank; 0 means the plain halo already held every ghost node's support
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -40,7 +43,12 @@ using bench_marin::Scene;
 void decomposition(benchmark::State& state) {
   const double dx = double(state.range(0)) / 1000;
   const int ranks = int(state.range(1));
-  const Scene& scene = marin(dx);
+  const bool mdbc = state.range(2) != 0;
+  const Scene& scene = marin(dx, mdbc);
+  const auto far_reads =
+      mdbc ? sph::distributed::ghost_node_reads<S, D>(scene.grid, scene.particles.boundary,
+                                                      scene.particles.boundary_ghost_offset)
+           : std::vector<sph::distributed::FarRead>{};
   const auto& grid = scene.grid;
   std::vector<std::uint32_t> fluid(grid.cell_count()), boundary(grid.cell_count());
   auto cell_of = [&](const sph::Vec<S, D>& x) {
@@ -53,14 +61,16 @@ void decomposition(benchmark::State& state) {
     for (const auto& x : scene.particles.fluid) ++fluid[cell_of(x)];
     for (const auto& x : scene.particles.boundary) ++boundary[cell_of(x)];
     work = sph::distributed::pair_loop_work(grid, fluid, boundary);
-    const sph::distributed::CurveDecomposition<S, D> dec(grid, work, ranks);
+    const sph::distributed::CurveDecomposition<S, D> dec(grid, work, ranks, far_reads);
     benchmark::DoNotOptimize(dec.owner(0));
   }
-  const sph::distributed::CurveDecomposition<S, D> dec(grid, work, ranks);
+  const sph::distributed::CurveDecomposition<S, D> dec(grid, work, ranks, far_reads);
+  const sph::distributed::CurveDecomposition<S, D> plain(grid, work, ranks);
   double own_max = 0, own_sum = 0, halo_max = 0, halo_sum = 0, halo_fluid_max = 0;
-  double neighbours_max = 0, bytes_max = 0;
+  double neighbours_max = 0, bytes_max = 0, far_extra_max = 0;
   for (int r = 0; r < ranks; ++r) {
-    double own = 0, halo = 0, halo_fluid = 0;
+    double own = 0, halo = 0, halo_fluid = 0, plain_halo = 0;
+    for (const auto c : plain.halo_cells(r)) plain_halo += fluid[c] + boundary[c];
     for (const auto c : dec.cells_of(r)) own += fluid[c] + boundary[c];
     std::set<int> senders;
     for (const auto c : dec.halo_cells(r)) {
@@ -75,6 +85,7 @@ void decomposition(benchmark::State& state) {
     halo_fluid_max = std::max(halo_fluid_max, halo_fluid);
     neighbours_max = std::max(neighbours_max, double(senders.size()));
     bytes_max = std::max(bytes_max, 3 * 28 * halo + 40 * halo_fluid + 4 * halo);
+    far_extra_max = std::max(far_extra_max, halo - plain_halo);
   }
   state.counters["particles"] =
       double(scene.particles.fluid.size() + scene.particles.boundary.size());
@@ -86,13 +97,14 @@ void decomposition(benchmark::State& state) {
   state.counters["neighbours_max"] = neighbours_max;
   state.counters["bytes_per_step_max"] = bytes_max;
   state.counters["imbalance"] = sph::distributed::imbalance(dec.work_per_rank(work));
+  state.counters["far_extra_max"] = far_extra_max;
 }
 
 }  // namespace
 
 BENCHMARK(decomposition)
-    ->ArgNames({"dx_mm", "ranks"})
-    ->ArgsProduct({{40, 30, 20}, {2, 4, 8, 16, 64, 256}})
+    ->ArgNames({"dx_mm", "ranks", "mdbc"})
+    ->ArgsProduct({{40, 30, 20}, {2, 4, 8, 16, 64, 256}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

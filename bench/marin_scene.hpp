@@ -4,6 +4,7 @@
 // (examples/dambreak/marin.toml), and the neighbour grid a solver sorts it into.
 #include <map>
 #include <sph/sph.hpp>
+#include <utility>
 
 #include "../examples/dambreak/setup.hpp"
 
@@ -19,10 +20,11 @@ struct Scene {
 };
 
 /// The MARIN particles at dx and the grid a solver would sort them into (cell edge 2h + skin,
-/// h = 1.3 dx, Courant 0.2, the domain of bench_solver and sph-dambreak).
-inline const Scene& marin(double dx_d) {
-  static std::map<double, Scene> memo;
-  auto it = memo.find(dx_d);
+/// h = 1.3 dx, Courant 0.2, the domain of bench_solver and sph-dambreak). With ghost_nodes, the
+/// set of `--boundary mdbc`: the walls mDBC builds (3 layers), a solid box, ghost offsets.
+inline const Scene& marin(double dx_d, bool ghost_nodes = false) {
+  static std::map<std::pair<double, bool>, Scene> memo;
+  auto it = memo.find({dx_d, ghost_nodes});
   if (it != memo.end()) return it->second;
   static const dambreak::Scene sc = dambreak::read_scene(SPH_DAMBREAK_DIR "/marin.toml");
   const S dx = S(dx_d), h = S(1.3) * dx;
@@ -32,9 +34,10 @@ inline const Scene& marin(double dx_d) {
   domain.lo = sph::Vec<S, D>(-margin, -margin, -margin);
   domain.hi = sph::Vec<S, D>(S(sc.tank[0]) + margin, S(sc.tank[1]) + margin, S(1.6 * sc.tank[2]));
   const S reach = S(2) * h + sph::default_skin(h, S(0.2));
-  Scene scene{dambreak::scene_particles(sc, dx, eos, sc.wall_layers, S(0), false),
+  const int layers = dambreak::wall_layers(sc, dx, h, ghost_nodes);
+  Scene scene{dambreak::scene_particles(sc, dx, eos, layers, S(0), ghost_nodes),
               sph::CellGrid<S, D>(domain, reach)};
-  return memo.emplace(dx_d, std::move(scene)).first->second;
+  return memo.emplace(std::pair(dx_d, ghost_nodes), std::move(scene)).first->second;
 }
 
 }  // namespace bench_marin

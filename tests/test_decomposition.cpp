@@ -171,6 +171,108 @@ TEST_CASE("curve decomposition: the halo holds every particle within reach of an
   }
 }
 
+TEST_CASE(
+    "curve decomposition: with far reads the halo also holds every particle within reach of a "
+    "ghost node") {
+  for (bool periodic : {false, true}) {
+    const auto grid = grid_3d(periodic);
+    const auto& dom = grid.domain();
+    std::mt19937 rng(17);
+    auto inside = [&] {
+      sph::Vec<double, 3> p;
+      for (int d = 0; d < 3; ++d) {
+        p[d] = std::uniform_real_distribution<double>(dom.lo[d], dom.hi[d])(rng);
+      }
+      return p;
+    };
+    std::vector<sph::Vec<double, 3>> x(3000), wall(400), offset(400);
+    for (auto& p : x) p = inside();
+    // ghost nodes up to 2.5 cells away along each axis: beyond the 3^D stencil of the wall's
+    // cell; a few outside the grid, which read nothing
+    std::uniform_real_distribution<double> reach_out(-2.5, 2.5);
+    for (std::size_t k = 0; k < wall.size(); ++k) {
+      wall[k] = inside();
+      for (int d = 0; d < 3; ++d) offset[k][d] = reach_out(rng);
+    }
+    auto cell_of = [&](const sph::Vec<double, 3>& p) {
+      return grid.linear(grid.coords([&](int d) { return p[d]; }));
+    };
+    const auto reads = sph::distributed::ghost_node_reads<double, 3>(grid, wall, offset);
+    std::size_t beyond_stencil = 0;
+    for (const auto& f : reads) {
+      const auto a = grid.coords_of_linear(f.from), b = grid.coords_of_linear(f.at);
+      for (int d = 0; d < 3; ++d) {
+        if (std::abs(a[std::size_t(d)] - b[std::size_t(d)]) > 1) {
+          ++beyond_stencil;
+          break;
+        }
+      }
+    }
+    CHECK(beyond_stencil > 100);  // the test needs ghost nodes the 3^D halo misses
+    const double reach = 1.0;
+    const auto work = random_work(grid.cell_count(), 5);
+    for (int ranks : {2, 3, 5}) {
+      const CurveDecomposition<double, 3> plain(grid, work, ranks);
+      const CurveDecomposition<double, 3> dec(grid, work, ranks, reads);
+      for (int r = 0; r < ranks; ++r) {
+        INFO("periodic = ", periodic, ", ranks = ", ranks, ", rank ", r);
+        CHECK(dec.cells_of(r).size() == plain.cells_of(r).size());  // the cuts do not move
+        const auto halo = dec.halo_cells(r);
+        const std::set<std::uint32_t> halo_set(halo.begin(), halo.end());
+        for (const auto c : halo) CHECK(dec.owner(c) != r);
+        for (const auto c : plain.halo_cells(r)) CHECK(halo_set.count(c) == 1);
+        for (std::size_t c = 0; c < grid.cell_count(); ++c) {
+          const auto dest = dec.halo_destinations(c);
+          const bool listed = std::find(dest.begin(), dest.end(), r) != dest.end();
+          REQUIRE(listed == (halo_set.count(std::uint32_t(c)) == 1));
+        }
+        auto held = [&](const sph::Vec<double, 3>& p) {
+          const auto c = cell_of(p);
+          return dec.owner(c) == r || halo_set.count(std::uint32_t(c)) == 1;
+        };
+        std::size_t missing = 0, checked = 0;
+        for (std::size_t k = 0; k < wall.size(); ++k) {
+          if (dec.owner(cell_of(wall[k])) != r) continue;
+          const sph::Vec<double, 3> ghost = wall[k] + offset[k];
+          if (!grid.contains([&](int d) { return ghost[d]; })) continue;
+          for (const auto& xj : x) {
+            sph::Vec<double, 3> rij = ghost - xj;
+            const double period = dom.hi[1] - dom.lo[1];
+            if (periodic) rij[1] -= period * std::round(rij[1] / period);  // minimum image
+            if (rij.norm() >= reach) continue;
+            ++checked;
+            if (!held(xj)) ++missing;
+          }
+        }
+        CHECK(checked > 0);
+        CHECK(missing == 0);
+      }
+    }
+  }
+}
+
+TEST_CASE("ghost_node_reads: one pair per wall cell and ghost cell, none for the same cell") {
+  const auto grid = grid_3d(false);
+  const std::vector<sph::Vec<double, 3>> wall = {
+      {0.5, 0.5, 0.5}, {0.7, 0.5, 0.5}, {0.5, 0.5, 0.5}, {3.5, 3.5, 3.5}};
+  const std::vector<sph::Vec<double, 3>> offset = {
+      {2.0, 0, 0}, {1.9, 0, 0}, {0.2, 0, 0}, {0, 0, -10}};  // same, same, own cell, outside
+  const auto reads = sph::distributed::ghost_node_reads<double, 3>(grid, wall, offset);
+  REQUIRE(reads.size() == 1);
+  CHECK(reads[0].from == grid.linear(grid.coords([](int) { return 0.5; })));
+  CHECK(reads[0].at == grid.linear(grid.coords([](int d) { return d == 0 ? 2.5 : 0.5; })));
+  CHECK_THROWS_WITH_AS(
+      (sph::distributed::ghost_node_reads<double, 3>(grid, wall, std::span(offset).first(2))),
+      doctest::Contains("ghost offsets"), std::invalid_argument);
+  const std::vector<double> work(grid.cell_count(), 1.0);
+  const auto cells = std::uint32_t(grid.cell_count());
+  using Dec = CurveDecomposition<double, 3>;
+  const std::vector<sph::distributed::FarRead> outside = {{0, cells}};
+  const std::string named = "far read (0, " + std::to_string(cells) + ")";
+  CHECK_THROWS_WITH_AS(Dec(grid, work, 2, outside), doctest::Contains(named.c_str()),
+                       std::invalid_argument);
+}
+
 TEST_CASE("pair_loop_work: the candidates of each cell's particles, counted particle by particle") {
   sph::Domain<float, 2> dom;
   dom.hi = {6.5f, 4.5f};

@@ -9,7 +9,8 @@ target_compile_definitions(sph-dambreak PRIVATE
   SPH_DAMBREAK_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # With the distributed layer, the same program runs under mpirun (run_distributed*.cpp).
 if(SPH_WITH_MPI)
-  target_sources(sph-dambreak PRIVATE run_distributed.cpp run_distributed_verlet.cpp)
+  target_sources(sph-dambreak PRIVATE run_distributed.cpp run_distributed_verlet.cpp
+    run_distributed_mdbc.cpp)
   target_link_libraries(sph-dambreak PRIVATE sph::mpi)
   target_compile_definitions(sph-dambreak PRIVATE SPH_DAMBREAK_MPI)
 endif()

@@ -246,6 +246,8 @@ RunResult run_symplectic_mdbc(const Options& o);
 RunResult run_distributed(const Options& o);
 /// Its Verlet compositions (run_distributed_verlet.cpp).
 RunResult run_distributed_verlet(const Options& o);
+/// Its mDBC compositions (run_distributed_mdbc.cpp).
+RunResult run_distributed_mdbc(const Options& o);
 #endif
 
 /// Dispatches the run-time choice of filter, viscosity, kernel and shifting to a compile-time

@@ -1,7 +1,7 @@
 // The compositions a run over MPI ranks has (built with SPH_WITH_MPI): the symplectic,
 // predictor-corrector and (run_distributed_verlet.cpp) Verlet integrators with dynamic boundary
-// particles, any filter, viscosity and kernel, and shifting (sph::distributed::MpiPartition says
-// what is not distributed yet).
+// particles, any filter, viscosity and kernel, and shifting; the symplectic integrator with mDBC
+// (run_distributed_mdbc.cpp). sph::distributed::MpiPartition says what is not distributed yet.
 #include <sph/distributed/partition.hpp>
 
 #include "run.hpp"
@@ -16,6 +16,7 @@ sph::distributed::MpiPartition<S, D> make_partition(const Options& o) {
 
 RunResult run_distributed(const Options& o) {
   using Partition = sph::distributed::MpiPartition<S, D>;
+  if (o.boundary == "mdbc") return run_distributed_mdbc(o);
   if (o.integrator == "verlet") return run_distributed_verlet(o);
   if (o.integrator == "predictor-corrector") {
     return run_with_integrator<sph::PredictorCorrector, sph::DynamicBoundary<S>, Partition>(

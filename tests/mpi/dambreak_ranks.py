@@ -6,13 +6,13 @@
 - the snapshot's pieces (particles_*.pvtu, one .vtu per rank) read back with VTK hold every
   particle once, with the one-rank snapshot's densities;
 - case 1 (predictor-corrector), case 5 (Verlet), case 12 (MLS + laminar+SPS) and case 13
-  (delta-SPH + Fickian shifting) on 3 ranks, shorter, the same;
+  (delta-SPH + Fickian shifting) on 3 ranks, shorter, the same; case 13 with mDBC on 2 and 4;
 - case 9 stopped halfway on 2 ranks (by --max-steps, with --checkpoint-every) and resumed on 3
   writes gauges.csv and pressure.csv byte for byte as the straight run on one rank; so does a
   4-rank checkpoint resumed by one process;
 - removing particles (--density-band, --exclude-max) on 3 ranks: the same outputs and the same
   list of removals in run.json as on one rank;
-- a bad option, and what is not distributed yet (mDBC), are refused
+- a bad option, and what is not distributed yet (the tensile correction), are refused
   with one message and exit status 2.
 Usage: dambreak_ranks.py MPIEXEC SPH_DAMBREAK"""
 import json
@@ -125,9 +125,13 @@ with tempfile.TemporaryDirectory() as tmp:
                             "or another list")
     same_outputs("case13", [3], "--case", "13", "--dx", "0.06", "--half", "--t-end", "0.2")
     same_outputs("case12", [3], "--case", "12", "--dx", "0.06", "--half", "--t-end", "0.2")
+    # mDBC: 3 wall layers, a solid box, ghost nodes up to 5 dx from their particles
+    same_outputs("case13-mdbc", [2, 4], "--case", "13", "--boundary", "mdbc", "--dx", "0.06",
+                 "--half", "--t-end", "0.2")
 
     for args, text in ((["--dx", "5"], "invalid --dx '5'"),
-                       (["--boundary", "mdbc"], "invalid --boundary 'mdbc'")):
+                       (["--tensile", "monaghan", "--kernel", "cubic"],
+                        "invalid --tensile 'monaghan'")):
         p = run(3, os.path.join(tmp, "refused"), *args, timeout=120)
         if p is None:
             continue

@@ -63,15 +63,24 @@ std::string broadcast(std::string bytes) {
   return bytes;
 }
 
+/// ghost_node_layers > 0: walls of that many layers and a solid obstacle, with mDBC's ghost
+/// offsets, and water along the whole tank.
 template <class P, class MakeComponents>
-void check_checkpoints(MakeComponents&& make) {
+void check_checkpoints(MakeComponents&& make, int ghost_node_layers = 0) {
   using S = typename P::Whole::scalar_type;
   const sph_test::SingleThread one_thread;
   const dist::Communicator world;
   const auto n = sph_mpi_test::coarse<S>();
   const Vec<S, 3> hi = sph_mpi_test::tank_size<S>();
   auto p = sph_mpi_test::tank_parameters(n);
-  const auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
+  const auto init = [&] {
+    if (ghost_node_layers == 0) return sph_mpi_test::perturbed_tank(n, hi, {.drift = 1.0});
+    const sph_mpi_test::TankShape shape{
+        .drift = 1.0, .layers = ghost_node_layers, .obstacle = true, .full_length = true};
+    auto out = sph_mpi_test::perturbed_tank(n, hi, shape);
+    out.boundary_ghost_offset = sph_mpi_test::tank_ghost_offsets(out, n, hi, shape);
+    return out;
+  }();
 
   // one process, on every rank: the checkpoint at step 20 and the one at step 40
   typename P::Whole whole(make(n), p, init);
@@ -137,4 +146,10 @@ TEST_CASE(
     "distributed checkpoints: one process's bytes, resumed on other rank counts (double, Verlet's "
     "history)") {
   check_checkpoints<sph_mpi_test::DoubleVerletDelta>(sph_mpi_test::double_verlet_delta);
+}
+
+TEST_CASE(
+    "distributed checkpoints: one process's bytes, resumed on other rank counts (mDBC: the ghost "
+    "offsets, which a checkpoint does not hold, come back from the scene)") {
+  check_checkpoints<sph_mpi_test::FloatMdbcShifting>(sph_mpi_test::float_mdbc_shifting, 3);
 }

@@ -43,6 +43,9 @@ struct Variant {
   double band = 0;
   std::size_t max_excluded = 0;
   bool periodic_y = false;  ///< the tank's width is a period, without side walls
+  /// > 0: this many wall layers, each wall particle with its ghost offset (mDBC), a solid
+  /// obstacle in the water, and water along the whole tank
+  int ghost_node_layers = 0;
 };
 
 /// Steps both for `steps` steps.
@@ -57,7 +60,13 @@ void check_steps_bitwise(MakeComponents&& make, int steps, Variant variant = {})
   const auto n = coarse<S>();
   const Vec<S, 3> hi = sph_mpi_test::tank_size<S>();
   auto p = sph_mpi_test::tank_parameters(n);
-  auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0, !variant.periodic_y);
+  const bool mdbc = variant.ghost_node_layers > 0;
+  const sph_mpi_test::TankShape shape{.drift = 1.0,
+                                      .side_walls = !variant.periodic_y,
+                                      .layers = mdbc ? variant.ghost_node_layers : 2,
+                                      .obstacle = mdbc,
+                                      .full_length = mdbc};
+  auto init = sph_mpi_test::perturbed_tank(n, hi, shape);
   if (band > 0) {
     p.monitor.density_band = band;
     p.monitor.max_excluded = variant.max_excluded;
@@ -79,6 +88,9 @@ void check_steps_bitwise(MakeComponents&& make, int steps, Variant variant = {})
     };
     keep(init.boundary, init.boundary_density);
     keep(init.fluid, init.fluid_velocity, init.fluid_density);
+  }
+  if (variant.ghost_node_layers > 0) {
+    init.boundary_ghost_offset = sph_mpi_test::tank_ghost_offsets(init, n, hi, shape);
   }
   typename P::Whole whole(make(n), p, init);
   typename P::Share share(make(n), p, init, dist::MpiPartition<S, 3>(comm, rebalance));
@@ -143,7 +155,10 @@ void check_steps_bitwise(MakeComponents&& make, int steps, Variant variant = {})
   }
   CHECK(probes > 20);
   CHECK(probes_differ == 0);
-  CHECK(sph::water_height(whole, Vec<double, 3>(0.1, 0.07, 0.04), 0.36) > 0.1);  // a wet gauge
+  // a wet gauge, its foot above the floor's layers
+  const Vec<double, 3> wet = mdbc ? Vec<double, 3>(0.2, 0.07, 0.01 + double(shape.layers * n.dx))
+                                  : Vec<double, 3>(0.1, 0.07, 0.04);
+  CHECK(sph::water_height(whole, wet, 0.36) > 0.1);
 
   INFO("rank ", comm.rank(), " of ", comm.size(), ": ", compared, " own of ", share.size(),
        " here; ", migrated, " migrated in ", steps, " steps; ", share.partition().rebalances(),
@@ -211,6 +226,18 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "distributed solver: bit for bit one process with mDBC, walls of 3 layers and a solid obstacle "
+    "(float, symplectic, delta-SPH, shifting; re-balancing at every step)") {
+  check_steps_bitwise<sph_mpi_test::FloatMdbcShifting>(
+      sph_mpi_test::float_mdbc_shifting, 60, {.rebalance = {.above = 1.0}, .ghost_node_layers = 3});
+}
+
+TEST_CASE("distributed solver: bit for bit one process with mDBC and a symmetry plane") {
+  check_steps_bitwise<sph_mpi_test::FloatMdbcShifting>(sph_mpi_test::float_mdbc_shifting, 40,
+                                                       {.half = true, .ghost_node_layers = 3});
+}
+
+TEST_CASE(
     "distributed solver: the monitor removes the particles one process removes, in its order "
     "(float, symplectic)") {
   // a band of 0.6 %: some of the tank's fluid (densities perturbed by up to 0.5 %) leaves it
@@ -241,7 +268,7 @@ TEST_CASE(
       p.monitor.spill_hi[0] = 0.4 * double(hi[0]);
       p.monitor.spill_height = -1;
     }
-    const auto init = sph_mpi_test::perturbed_tank(n, hi, 1.0);
+    const auto init = sph_mpi_test::perturbed_tank(n, hi, {.drift = 1.0});
     P::Whole whole(float_symplectic_delta_xsph(n), p, init);
     P::Share share(float_symplectic_delta_xsph(n), p, init, dist::MpiPartition<S, 3>(comm));
     std::optional<sph::Diagnosis> whole_failed, share_failed;

@@ -7,16 +7,21 @@
 /// particles in its cells and needs, as halo, the particles of every other rank's cell that lies
 /// in the 3^D stencil of one of its cells: with cells of edge >= R + skin that is every particle
 /// its pair loops can reach, so that its own particles' sums visit the same candidates, in the
-/// same order, as in one process. Nothing here needs MPI; mpi.hpp moves the particles.
+/// same order, as in one process. Particles that also sum around a point away from themselves
+/// (mDBC's boundary particles at their ghost nodes, English et al. 2022) add that point's stencil
+/// to the halo (FarRead). Nothing here needs MPI; mpi.hpp moves the particles.
 #include <algorithm>
 #include <cmath>
+#include <compare>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <span>
 #include <sph/core/error.hpp>
+#include <sph/core/types.hpp>
 #include <sph/distributed/hilbert.hpp>
 #include <sph/neighbour/cell_grid.hpp>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -68,6 +73,38 @@ inline double imbalance(std::span<const double> work_per_rank) {
   return total > 0 ? largest * double(work_per_rank.size()) / total : 1.0;
 }
 
+/// A cell some of whose particles also sum the particles within reach of a point in cell `at`
+/// (mDBC: a boundary particle of `from` interpolates at its ghost node in `at`): the owner of
+/// `from` needs the 3^D stencil of `at` as well as that of `from`. Both are linear cell indices.
+struct FarRead {
+  std::uint32_t from;
+  std::uint32_t at;
+  auto operator<=>(const FarRead&) const = default;
+};
+
+/// The far reads of boundary particles at x that interpolate at their ghost nodes x + offset
+/// (one offset per particle): (the cell of x, the cell of the ghost node) for every ghost node
+/// inside the grid and in another cell, each pair once, computed as the ghost-node pass computes
+/// the node.
+template <std::floating_point S, int D>
+std::vector<FarRead> ghost_node_reads(const CellGrid<S, D>& grid, std::span<const Vec<S, D>> x,
+                                      std::span<const Vec<S, D>> offset) {
+  require(offset.size() == x.size(), "ghost offsets", offset.size(),
+          "must be one per boundary particle (" + std::to_string(x.size()) + ")");
+  std::vector<FarRead> reads;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    Vec<S, D> ghost;
+    for (int d = 0; d < D; ++d) ghost[d] = x[k][d] + offset[k][d];
+    if (!grid.contains([&](int d) { return ghost[d]; })) continue;
+    const auto from = grid.linear(grid.coords([&](int d) { return x[k][d]; }));
+    const auto at = grid.linear(grid.coords([&](int d) { return ghost[d]; }));
+    if (at != from) reads.push_back({std::uint32_t(from), std::uint32_t(at)});
+  }
+  std::sort(reads.begin(), reads.end());
+  reads.erase(std::unique(reads.begin(), reads.end()), reads.end());
+  return reads;
+}
+
 /// The cells of a CellGrid cut along the Hilbert curve into `ranks` contiguous pieces of about
 /// equal work. Each cut is placed at the cell boundary nearest to its share r W / ranks of the
 /// total work W, so that no rank gets more than W / ranks plus the largest work of one cell.
@@ -77,8 +114,11 @@ class CurveDecomposition {
  public:
   /// Cuts grid's cells, weighted by cell_work (one finite value >= 0 per cell), into `ranks`
   /// pieces (1 <= ranks <= the cell count). Without any work the pieces have equal cell counts.
-  CurveDecomposition(const CellGrid<S, D>& grid, std::span<const double> cell_work, int ranks)
-      : grid_(grid), ranks_(ranks) {
+  /// far_reads (any order, repeats allowed) widen the halo where particles read beyond their
+  /// own stencil.
+  CurveDecomposition(const CellGrid<S, D>& grid, std::span<const double> cell_work, int ranks,
+                     std::vector<FarRead> far_reads = {})
+      : grid_(grid), ranks_(ranks), by_from_(std::move(far_reads)) {
     static_assert(D == 2 || D == 3, "the decomposition is provided for 2D and 3D grids");
     const std::size_t n = grid.cell_count();
     require(cell_work.size() == n, "cell_work size", cell_work.size(),
@@ -129,6 +169,18 @@ class CurveDecomposition {
         owner_[curve_[k]] = r;
       }
     }
+    for (const FarRead& f : by_from_) {
+      require(f.from < n && f.at < n,
+              "far read (" + std::to_string(f.from) + ", " + std::to_string(f.at) + ")",
+              std::max(f.from, f.at),
+              "must name cells below the grid's cell count " + std::to_string(n));
+    }
+    std::sort(by_from_.begin(), by_from_.end());
+    by_from_.erase(std::unique(by_from_.begin(), by_from_.end()), by_from_.end());
+    by_at_ = by_from_;
+    std::sort(by_at_.begin(), by_at_.end(), [](const FarRead& a, const FarRead& b) {
+      return a.at != b.at ? a.at < b.at : a.from < b.from;
+    });
   }
 
   /// Number of pieces.
@@ -151,13 +203,19 @@ class CurveDecomposition {
   }
 
   /// The cells, in increasing linear index, that rank does not own and that lie in the 3^D
-  /// stencil of a cell it owns (periodic axes wrap): the halo it must receive.
+  /// stencil of a cell it owns, or of the `at` of a far read from one (periodic axes wrap): the
+  /// halo it must receive.
   std::vector<std::uint32_t> halo_cells(int rank) const {
     std::vector<std::uint32_t> halo;
+    auto add = [&](std::size_t k) {
+      if (owner_[k] != rank) halo.push_back(std::uint32_t(k));
+    };
     for (const std::uint32_t c : cells_of(rank)) {
-      for_each_stencil_cell(c, [&](std::size_t k) {
-        if (owner_[k] != rank) halo.push_back(std::uint32_t(k));
-      });
+      for_each_stencil_cell(c, add);
+      const auto reads =
+          std::equal_range(by_from_.begin(), by_from_.end(), FarRead{c, 0},
+                           [](const FarRead& a, const FarRead& b) { return a.from < b.from; });
+      for (auto f = reads.first; f != reads.second; ++f) for_each_stencil_cell(f->at, add);
     }
     std::sort(halo.begin(), halo.end());
     halo.erase(std::unique(halo.begin(), halo.end()), halo.end());
@@ -165,12 +223,20 @@ class CurveDecomposition {
   }
 
   /// The ranks, other than its owner and in increasing order, whose halo holds cell: those that
-  /// own a cell of its stencil (the stencil is symmetric, periodic axes included).
+  /// own a cell of its stencil, or the `from` of a far read whose `at` lies in its stencil (the
+  /// stencil is symmetric, periodic axes included).
   std::vector<int> halo_destinations(std::size_t cell) const {
     std::vector<int> ranks;
     const int own = owner_[cell];
+    auto add = [&](int q) {
+      if (q != own) ranks.push_back(q);
+    };
     for_each_stencil_cell(cell, [&](std::size_t k) {
-      if (owner_[k] != own) ranks.push_back(owner_[k]);
+      add(owner_[k]);
+      const auto reads =
+          std::equal_range(by_at_.begin(), by_at_.end(), FarRead{0, std::uint32_t(k)},
+                           [](const FarRead& a, const FarRead& b) { return a.at < b.at; });
+      for (auto f = reads.first; f != reads.second; ++f) add(owner_[f->from]);
     });
     std::sort(ranks.begin(), ranks.end());
     ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
@@ -191,6 +257,8 @@ class CurveDecomposition {
   std::vector<std::uint32_t> curve_;  ///< cells in curve order
   std::vector<std::size_t> starts_;   ///< ranks + 1 positions in curve_: piece r is [r, r + 1)
   std::vector<int> owner_;            ///< rank of each cell
+  std::vector<FarRead> by_from_;      ///< the far reads, by from, then at
+  std::vector<FarRead> by_at_;        ///< the same, by at, then from
 };
 
 }  // namespace sph::distributed

@@ -6,8 +6,9 @@
 ///   Sol solver(components, params, whole_scene, sph::distributed::MpiPartition<S, D>(comm));
 ///
 /// Each rank owns the particles of its cells of a CurveDecomposition (decomposition.hpp) and
-/// holds copies of the others' particles in the 3^D stencil of its cells, the halo; the pair
-/// loops run over its own cells only. The results are those of one process, bit for bit: every
+/// holds copies of the others' particles in the 3^D stencil of its cells and of its boundary
+/// particles' ghost nodes (mDBC), the halo; the pair loops run over its own cells only. The
+/// results are those of one process, bit for bit: every
 /// particle carries its place in the last sort, so that a rank sorts its particles as one process
 /// sorts the whole set; the halo is refreshed (halo_plan.hpp) before each pass that reads it; the
 /// time step's limits are reduced exactly; the monitor's verdict is one for all (verdict.hpp);
@@ -123,8 +124,6 @@ class MpiPartition {
                   "a distributed solver needs an integrator whose history between steps moves "
                   "with its particles (MigratableIntegrator: Symplectic, PredictorCorrector, "
                   "Verlet)");
-    static_assert(!Sol::uses_ghost_nodes,
-                  "a distributed solver does not interpolate mDBC's ghost nodes yet");
   }
 
   /// The decomposition of whole's cells (the same on every rank: whole is) and this rank's
@@ -132,8 +131,13 @@ class MpiPartition {
   InitialParticles<S, D> select(const InitialParticles<S, D>& whole, const CellGrid<S, D>& grid) {
     global_boundary_ = whole.boundary.size();
     global_count_ = whole.boundary.size() + whole.fluid.size();
+    // boundary ids are construction indices, and the walls do not move
+    ghost_offset_of_id_ = whole.boundary_ghost_offset;
+    if (!ghost_offset_of_id_.empty()) {
+      far_reads_ = ghost_node_reads<S, D>(grid, whole.boundary, whole.boundary_ghost_offset);
+    }
     return keep(detail::take_share(
-        comm_, whole, [](std::size_t k) { return std::uint32_t(k); }, grid));
+        comm_, whole, [](std::size_t k) { return std::uint32_t(k); }, grid, far_reads_));
   }
 
   /// A checkpoint's particles, for Solver::save_state: rank 0 writes every rank's own
@@ -160,8 +164,8 @@ class MpiPartition {
   InitialParticles<S, D> restart(const sph::detail::ParticlesRead<Store>& read,
                                  const CellGrid<S, D>& grid, Integrator& integrator) {
     auto share = detail::take_share(
-        comm_, detail::scene_from<S, D>(read, global_boundary_),
-        [&](std::size_t k) { return read.id[k]; }, grid);
+        comm_, detail::scene_from<S, D>(read, global_boundary_, ghost_offset_of_id_),
+        [&](std::size_t k) { return read.id[k]; }, grid, far_reads_);
     detail::keep_history_of_share<S>(integrator, share.taken);
     auto mine = keep(std::move(share));
     sorted_ = false;
@@ -288,6 +292,15 @@ class MpiPartition {
         });
   }
 
+  /// Sets every halo copy's density to its owner's (after the ghost-node pass, which sets the
+  /// own boundary particles' only).
+  template <class Store>
+  void refresh_halo_density(Store& s) const {
+    plan_.template refresh<S>(
+        comm_, [&](std::size_t i) { return s.rho[i]; },
+        [&](std::size_t i, S rho) { s.rho[i] = rho; });
+  }
+
   /// Sets every halo copy's SPS stress to its owner's (after the SPS pass, before momentum).
   template <class Store>
   void refresh_halo_stress(Store& s) const {
@@ -386,9 +399,10 @@ class MpiPartition {
     }
     comm_.sum_in_place(fluid);
     comm_.sum_in_place(boundary);
-    dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size());
+    dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size(), far_reads_);
     destinations_ = halo_destination_table(*dec_);
-    detail::move_boundary(comm_, *dec_, destinations_, s, grid, owned_, integrator);
+    detail::move_boundary(comm_, *dec_, destinations_, s, grid, owned_, integrator,
+                          ghost_offset_of_id_);
     ++rebalances_;
   }
 
@@ -407,6 +421,8 @@ class MpiPartition {
   long rebalances_ = 0;
   std::optional<CurveDecomposition<S, D>> dec_;
   std::vector<std::vector<int>> destinations_;  ///< the ranks whose halo holds each cell
+  std::vector<Vec<S, D>> ghost_offset_of_id_;   ///< mDBC: each boundary id's ghost offset
+  std::vector<FarRead> far_reads_;              ///< mDBC: the cells the ghost nodes read
   std::vector<std::uint32_t> ids_;              ///< construction ids of the share
   std::size_t global_count_ = 0;                ///< particles of the whole run at construction
   std::size_t global_boundary_ = 0;             ///< of which boundary particles

@@ -48,12 +48,12 @@ struct Share {
 };
 
 /// The decomposition of whole's cells (the same on every rank: whole is) by pair-loop work, and
-/// this rank's share of whole: the particles of its cells and of their halo, in whole's order.
-/// id_of(k): the id of whole's particle k (boundary first, then fluid). Throws when the rank
-/// holds no fluid.
+/// this rank's share of whole: the particles of its cells and of their halo (widened by
+/// far_reads), in whole's order. id_of(k): the id of whole's particle k (boundary first, then
+/// fluid). Throws when the rank holds no fluid.
 template <std::floating_point S, int D, class IdOf>
 Share<S, D> take_share(const Communicator& comm, const InitialParticles<S, D>& whole, IdOf&& id_of,
-                       const CellGrid<S, D>& grid) {
+                       const CellGrid<S, D>& grid, const std::vector<FarRead>& far_reads) {
   const std::size_t nb = whole.boundary.size(), nf = whole.fluid.size();
   auto cell_of = [&](const Vec<S, D>& x) {
     return grid.linear(grid.coords([&](int d) { return x[d]; }));
@@ -62,7 +62,7 @@ Share<S, D> take_share(const Communicator& comm, const InitialParticles<S, D>& w
   for (const auto& x : whole.boundary) ++boundary[cell_of(x)];
   for (const auto& x : whole.fluid) ++fluid[cell_of(x)];
   Share<S, D> out{
-      CurveDecomposition<S, D>(grid, pair_loop_work(grid, fluid, boundary), comm.size()),
+      CurveDecomposition<S, D>(grid, pair_loop_work(grid, fluid, boundary), comm.size(), far_reads),
       {},
       {},
       {}};
@@ -94,9 +94,12 @@ Share<S, D> take_share(const Communicator& comm, const InitialParticles<S, D>& w
   return out;
 }
 
-/// The particles read from a checkpoint (nb boundary first), as a scene to take a share of.
+/// The particles read from a checkpoint (nb boundary first), as a scene to take a share of;
+/// each boundary particle gets the ghost offset of its id from ghost_offset_of_id, if that is
+/// not empty (a checkpoint does not hold them: the scene's walls do not change).
 template <std::floating_point S, int D, class Store>
-InitialParticles<S, D> scene_from(const sph::detail::ParticlesRead<Store>& read, std::size_t nb) {
+InitialParticles<S, D> scene_from(const sph::detail::ParticlesRead<Store>& read, std::size_t nb,
+                                  const std::vector<Vec<S, D>>& ghost_offset_of_id) {
   InitialParticles<S, D> whole;
   auto at = [&](const auto& c, std::size_t i) {
     Vec<S, D> out;
@@ -106,6 +109,9 @@ InitialParticles<S, D> scene_from(const sph::detail::ParticlesRead<Store>& read,
   for (std::size_t i = 0; i < nb; ++i) {
     whole.boundary.push_back(at(read.x, i));
     whole.boundary_density.push_back(read.rho[i]);
+    if (!ghost_offset_of_id.empty()) {
+      whole.boundary_ghost_offset.push_back(ghost_offset_of_id[read.id[i]]);
+    }
   }
   for (std::size_t i = nb; i < nb + read.nf; ++i) {
     whole.fluid.push_back(at(read.x, i));
@@ -144,12 +150,13 @@ struct Wall {
 /// After the cells were cut again (dec, destinations): sends this rank's own boundary particles
 /// (owned[i] != 0), with their history, to their new owners and halos, and rebuilds the
 /// boundary group of s as one process holds it: by cell, then construction id, which the
-/// solver's stable boundary sort keeps. The fluid is left for the caller to rebuild (s.nf = 0).
+/// solver's stable boundary sort keeps, with the ghost offset of each id from
+/// ghost_offset_of_id (if not empty). The fluid is left for the caller to rebuild (s.nf = 0).
 template <class Store, std::floating_point S, int D, class Integrator>
 void move_boundary(const Communicator& comm, const CurveDecomposition<S, D>& dec,
                    const std::vector<std::vector<int>>& destinations, Store& s,
                    const CellGrid<S, D>& grid, const std::vector<char>& owned,
-                   Integrator& integrator) {
+                   Integrator& integrator, const std::vector<Vec<S, D>>& ghost_offset_of_id) {
   constexpr int H = Integrator::history_values;
   using W = Wall<S, D, H>;
   std::vector<W> walls;
@@ -183,6 +190,13 @@ void move_boundary(const Communicator& comm, const CurveDecomposition<S, D>& dec
   }
   s.nb = arrived.size();
   s.nf = 0;
+  if (!ghost_offset_of_id.empty()) {
+    for (int d = 0; d < D; ++d) {
+      auto& c = s.ghost_offset[std::size_t(d)];
+      c.resize(s.nb);
+      for (std::size_t i = 0; i < s.nb; ++i) c[i] = ghost_offset_of_id[s.id[i]][d];
+    }
+  }
   s.sort_boundary(grid);
 }
 

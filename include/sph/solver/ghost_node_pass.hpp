@@ -97,13 +97,15 @@ inline void add_ghost_neighbours(const Kernel& kernel, const S* rho, S mass,
   buf.n = 0;
 }
 
-/// Sets the density of every boundary particle [0, nb) from its ghost node x_b +
-/// s.ghost_offset (the fluid and mirror ghosts within R of it); a ghost node outside the
+/// Sets the density of every boundary particle b in [0, nb) with owned(b) from its ghost node
+/// x_b + s.ghost_offset (the fluid and mirror ghosts within R of it); a ghost node outside the
 /// domain has no fluid near it. The result is admitted by the boundary component
 /// (admissible_density). Each particle sums its own neighbours in a fixed order, so the result
-/// does not depend on the number of threads.
-template <class Comp, class Store, std::floating_point S, int D>
-void ghost_node_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) {
+/// does not depend on the number of threads. A distributed run leaves its halo copies (not
+/// owned) to their owners, whose halo holds every ghost node's neighbours.
+template <class Comp, class Store, std::floating_point S, int D, class Owned>
+void ghost_node_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass,
+                     Owned&& owned) {
   const auto& kernel = c.kernel;
   const auto& boundary = c.boundary;
   const S r2max = R * R;
@@ -119,6 +121,7 @@ void ghost_node_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S
 #pragma omp for schedule(dynamic, 64)
     for (std::ptrdiff_t bi = 0; bi < nb; ++bi) {
       const std::size_t b = std::size_t(bi);
+      if (!owned(b)) continue;
       Vec<S, D> offset, ghost;
       for (int d = 0; d < D; ++d) {
         offset[d] = s.ghost_offset[std::size_t(d)][b];

@@ -38,7 +38,11 @@ requires(D == 2 ||
   if constexpr (distributed) part_.refresh_halo(s_);
   bound_boundary_density();
   plane_.refresh_ghosts(s_);
-  if constexpr (uses_ghost_nodes) detail::ghost_node_pass(c_, s_, grid_, radius_, mass_);
+  if constexpr (uses_ghost_nodes) {
+    detail::ghost_node_pass(c_, s_, grid_, radius_, mass_,
+                            [&](std::size_t b) { return part_.owned(b); });
+    if constexpr (distributed) part_.refresh_halo_density(s_);
+  }
   update_pressure_terms();
   if constexpr (uses_sps) {
     detail::sps_pass(c_, s_, grid_, radius_, mass_);
