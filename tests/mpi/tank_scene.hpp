@@ -131,19 +131,22 @@ sph::SolverParameters<S, 3> tank_parameters(const sph_test::Numbers<S>& n) {
   return p;
 }
 
+/// The tests' delta-SPH (delta = 0.1).
+template <class S>
+sph::DeltaSph<S> delta_sph(const sph_test::Numbers<S>& n) {
+  return sph::DeltaSph<S>(
+      {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)});
+}
+
 /// float, symplectic, artificial viscosity, delta-SPH, XSPH: the composition of two cases.
 using FloatDeltaXsph = Pair<float, sph::ArtificialViscosity<float>, sph::DeltaSph<float>,
                             sph::Symplectic<float, 3>, sph::Xsph<float>>;
 inline FloatDeltaXsph::Whole::ComponentsType float_symplectic_delta_xsph(
     const sph_test::Numbers<float>& n) {
   using S = float;
-  return {sph::WendlandC2<S, 3>(n.h),
-          sph::Tait<S>(S(sph_test::rho0), n.c0),
-          sph_test::artificial(n),
-          sph::DeltaSph<S>(
-              {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
-          sph::Symplectic<S, 3>(),
-          sph::DynamicBoundary<S>(S(sph_test::rho0)),
+  return {sph::WendlandC2<S, 3>(n.h), sph::Tait<S>(S(sph_test::rho0), n.c0),
+          sph_test::artificial(n),    delta_sph(n),
+          sph::Symplectic<S, 3>(),    sph::DynamicBoundary<S>(S(sph_test::rho0)),
           sph::Xsph<S>(S(0.5))};
 }
 
@@ -170,8 +173,7 @@ inline DoubleVerletDelta::Whole::ComponentsType double_verlet_delta(
   return {sph::WendlandC2<S, 3>(n.h),
           sph::Tait<S>(S(sph_test::rho0), n.c0),
           sph_test::artificial(n),
-          sph::DeltaSph<S>(
-              {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
+          delta_sph(n),
           sph::Verlet<S, 3>(),
           sph::DynamicBoundary<S>(S(sph_test::rho0)),
           sph::NoXsph{}};
@@ -188,8 +190,7 @@ inline FloatMdbcShifting::Whole::ComponentsType float_mdbc_shifting(
   return {sph::WendlandC2<S, 3>(n.h),
           sph::Tait<S>(S(sph_test::rho0), n.c0),
           sph_test::artificial(n),
-          sph::DeltaSph<S>(
-              {.delta = S(0.1), .h = n.h, .c0 = n.c0, .rho0 = S(sph_test::rho0), .g = S(9.81)}),
+          delta_sph(n),
           sph::Symplectic<S, 3>(),
           sph::ModifiedDynamicBoundary<S, 3>({.rho0 = S(sph_test::rho0)}),
           sph::NoXsph{},
