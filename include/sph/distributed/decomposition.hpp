@@ -77,8 +77,9 @@ inline double imbalance(std::span<const double> work_per_rank) {
 /// (mDBC: a boundary particle of `from` interpolates at its ghost node in `at`): the owner of
 /// `from` needs the 3^D stencil of `at` as well as that of `from`. Both are linear cell indices.
 struct FarRead {
-  std::uint32_t from;
-  std::uint32_t at;
+  std::uint32_t from;  ///< the cell of the particles that read
+  std::uint32_t at;    ///< the cell of the point they read around
+  /// Ordered by from, then at (for sorting and removing repeats).
   auto operator<=>(const FarRead&) const = default;
 };
 
