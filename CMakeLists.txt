@@ -81,7 +81,11 @@ if(SPH_SANITIZE)
     -fno-omit-frame-pointer)
   # GCC 12 reports false maybe-uninitialized warnings inside Eigen's AVX-512 code when the
   # sanitizers instrument it.
-  target_compile_options(sph_project_flags INTERFACE ${SPH_SANITIZER_FLAGS} -Wno-maybe-uninitialized)
+  # -O1, after the build type's -O3: the sanitizers' checks dominate the run time either way, and
+  # at -O3 the instrumented example took 5 times as long to compile as without them (523 s for
+  # one of its files, 203 s at -O1), which made this build most of CI's 90 minutes.
+  target_compile_options(sph_project_flags INTERFACE ${SPH_SANITIZER_FLAGS} -O1
+    -Wno-maybe-uninitialized)
   target_link_options(sph_project_flags INTERFACE ${SPH_SANITIZER_FLAGS})
 endif()
 if(SPH_SANITIZE_THREAD)
