@@ -14,10 +14,12 @@ network model (docs/scaling.md). Reads the JSON of bench_decomposition:
    one core of this machine (docs/performance.md).
 3. Communication per step, symplectic in float: 128 bytes per halo copy (3 refreshes of 28, the
    redistribution's 40, the plan's 4), E = 6 exchanges, R = 7 reductions; latency alpha,
-   bandwidth B per rank; an exchange with k neighbours costs alpha + k * o (o: the cost of one
-   more message) as point-to-point messages, and a reduction alpha * log2(P).
-   Today's exchange is MPI_Alltoall + MPI_Alltoallv over all ranks: the model charges it
-   P * o per exchange instead, the cost that makes neighbour-only exchange necessary at scale.
+   bandwidth B per rank; a reduction costs alpha * log2(P). An exchange is two rounds (the
+   counts, then the records). The code's exchange is point-to-point messages to the k peers
+   (Communicator::exchange with the halo routes' peers): alpha + k * o a round (o: the cost of
+   one more message), and the migration's agreement that no particle went past the peers is
+   an 8th reduction. The all-to-all exchange the code had before (MPI_Alltoall of the counts,
+   MPI_Alltoallv of the records) costs alpha + P * o a round, whatever the neighbours.
 """
 import json
 import math
@@ -28,7 +30,7 @@ ALPHA = 2e-6           # s, MPI latency between nodes (InfiniBand class)
 OVERHEAD = 0.5e-6      # s, each further message of an exchange
 BANDWIDTH = 1e9        # bytes/s per rank (a 100 Gb/s link shared by about 12 ranks)
 BYTES_PER_COPY = 128
-EXCHANGES, REDUCTIONS, NEIGHBOURS = 6, 7, 26
+EXCHANGES, ROUNDS, REDUCTIONS, NEIGHBOURS = 6, 2, 7, 26
 
 runs = json.load(open(sys.argv[1]))["benchmarks"]
 CELL = 2.7  # cell edge in dx
@@ -52,9 +54,11 @@ for n in (1e7, 1e9):
         halo = shell(own)
         compute = own / RATE_PER_CORE
         data = BYTES_PER_COPY * halo
-        reductions = REDUCTIONS * ALPHA * math.log2(p)
-        neighbour = EXCHANGES * (ALPHA + NEIGHBOURS * OVERHEAD) + data / BANDWIDTH + reductions
-        alltoall = EXCHANGES * (ALPHA + p * OVERHEAD) + data / BANDWIDTH + reductions
+        reduction = ALPHA * math.log2(p)
+        neighbour = (EXCHANGES * ROUNDS * (ALPHA + NEIGHBOURS * OVERHEAD) + data / BANDWIDTH
+                     + (REDUCTIONS + 1) * reduction)
+        alltoall = (EXCHANGES * ROUNDS * (ALPHA + p * OVERHEAD) + data / BANDWIDTH
+                    + REDUCTIONS * reduction)
         step_n, step_a = compute + neighbour, compute + alltoall
         print(f"| {n:.0e} | {p} | {own:.3g} | {halo:.3g} | {1e3 * compute:.3g} | {data / 1e6:.2g} MB "
               f"| {1e3 * neighbour:.3g} | {1e3 * alltoall:.3g} | {1e3 * step_n:.3g} "

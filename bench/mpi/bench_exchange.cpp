@@ -6,7 +6,10 @@
 //
 // Every rank runs every benchmark the same fixed number of iterations (the calls are
 // collective); an iteration's time is the slowest rank's (MPI_MAX of each rank's MPI_Wtime
-// interval, after a barrier), and rank 0 reports. Float records, as sph-dambreak's:
+// interval, after a barrier), and rank 0 reports. Each benchmark runs both ways an exchange can
+// go (the argument peers): 1, messages between neighbouring ranks only, as the solver sends
+// them (Communicator::exchange with the halo routes' peers); 0, MPI_Alltoall of the counts and
+// MPI_Alltoallv of the records, as the solver sent them before. Float records, as sph-dambreak's:
 //   halo_build    exchange_halo of the 40-byte record (sort key, id, x, v, rho) of every own
 //                 fluid particle to each rank whose halo holds its cell: what the redistribution
 //                 at the start of each step sends
@@ -15,8 +18,9 @@
 //                 the step's HaloPlan groups it: what each of a step's 3 or 4 refreshes sends
 //   migrate       migration of every own fluid record after a random move of up to 0.3 dx along
 //                 each axis (more than a step moves): the particles that change owner
-// Counters: ranks; particles (the scene); received_max and bytes_received_max (the rank that
-// receives most, per call); bytes_per_second (bytes_received_max over the time of a call).
+// Counters: ranks; peers_max (the most peers of a rank); particles (the scene); received_max and
+// bytes_received_max (the rank that receives most, per call); bytes_per_second
+// (bytes_received_max over the time of a call).
 #include <benchmark/benchmark.h>
 #include <mpi.h>
 
@@ -51,7 +55,7 @@ struct State {
 /// own particles' states grouped by the ranks whose halo holds them.
 struct Share {
   dist::CurveDecomposition<S, D> dec;
-  std::vector<std::vector<int>> destinations;
+  dist::HaloRoutes routes;
   std::vector<FluidRecord> own_fluid;
   std::vector<State> refresh;
   std::vector<std::size_t> refresh_offsets;
@@ -69,8 +73,8 @@ Share share(const dist::Communicator& comm, double dx) {
   for (const auto& x : scene.particles.boundary) ++boundary[cell_of(x)];
   dist::CurveDecomposition<S, D> dec(grid, dist::pair_loop_work(grid, fluid, boundary),
                                      comm.size());
-  auto destinations = dist::halo_destination_table(dec);
-  Share out{std::move(dec), std::move(destinations), {}, {}, {}, 0};
+  auto routes = dist::halo_routes(dec, comm.rank());
+  Share out{std::move(dec), std::move(routes), {}, {}, {}, 0};
   out.particles = scene.particles.fluid.size() + scene.particles.boundary.size();
   std::vector<State> own_state;
   std::vector<std::size_t> own_cell;
@@ -102,7 +106,7 @@ Share share(const dist::Communicator& comm, double dx) {
   const auto grouped = dist::detail::group_by_destination<std::size_t>(
       index, comm.size(),
       [&](std::size_t i, auto&& emit) {
-        for (const int q : out.destinations[own_cell[i]]) emit(q);
+        for (const int q : out.routes.destinations[own_cell[i]]) emit(q);
       },
       out.refresh_offsets);
   for (const auto i : grouped) out.refresh.push_back(own_state[i]);
@@ -112,7 +116,7 @@ Share share(const dist::Communicator& comm, double dx) {
 /// Times body() on every rank as one collective call: the slowest rank's time. Reports the
 /// records and bytes the busiest receiver got per call.
 template <class Body>
-void time_collective(benchmark::State& state, const dist::Communicator& comm, std::size_t particles,
+void time_collective(benchmark::State& state, const dist::Communicator& comm, const Share& s,
                      std::size_t record_bytes, Body&& body) {
   std::size_t received = 0;
   for (auto _ : state) {
@@ -123,7 +127,8 @@ void time_collective(benchmark::State& state, const dist::Communicator& comm, st
   }
   const auto most = comm.max(std::uint64_t(received));
   state.counters["ranks"] = comm.size();
-  state.counters["particles"] = double(particles);
+  state.counters["peers_max"] = double(comm.max(std::uint64_t(s.routes.peers.size())));
+  state.counters["particles"] = double(s.particles);
   state.counters["received_max"] = double(most);
   state.counters["bytes_received_max"] = double(most * record_bytes);
   state.counters["bytes_per_second"] = benchmark::Counter(
@@ -137,8 +142,21 @@ void halo_build(benchmark::State& state) {
   auto cell = [&](const FluidRecord& r) {
     return grid.linear(grid.coords([&](int d) { return r.x[d]; }));
   };
-  time_collective(state, comm, s.particles, sizeof(FluidRecord), [&] {
-    const auto halo = dist::exchange_halo<FluidRecord>(comm, s.destinations, s.own_fluid, cell);
+  const bool peers = state.range(1) == 1;
+  time_collective(state, comm, s, sizeof(FluidRecord), [&] {
+    std::vector<FluidRecord> halo;
+    if (peers) {
+      halo = dist::exchange_halo<FluidRecord>(comm, s.routes, s.own_fluid, cell);
+    } else {
+      std::vector<std::size_t> offsets;
+      const auto grouped = dist::detail::group_by_destination<FluidRecord>(
+          s.own_fluid, comm.size(),
+          [&](const FluidRecord& r, auto&& emit) {
+            for (const int q : s.routes.destinations[cell(r)]) emit(q);
+          },
+          offsets);
+      halo = comm.exchange<FluidRecord>(grouped, offsets);
+    }
     benchmark::DoNotOptimize(halo.data());
     return halo.size();
   });
@@ -147,8 +165,10 @@ void halo_build(benchmark::State& state) {
 void halo_refresh(benchmark::State& state) {
   const dist::Communicator comm;
   const Share s = share(comm, double(state.range(0)) / 1000);
-  time_collective(state, comm, s.particles, sizeof(State), [&] {
-    const auto copies = comm.exchange<State>(s.refresh, s.refresh_offsets);
+  const bool peers = state.range(1) == 1;
+  time_collective(state, comm, s, sizeof(State), [&] {
+    const auto copies = peers ? comm.exchange<State>(s.refresh, s.refresh_offsets, s.routes.peers)
+                              : comm.exchange<State>(s.refresh, s.refresh_offsets);
     benchmark::DoNotOptimize(copies.data());
     return copies.size();
   });
@@ -168,9 +188,12 @@ void migrate(benchmark::State& state) {
     return grid.linear(grid.coords([&](int d) { return r.x[d]; }));
   };
   std::size_t moved = 0;
-  time_collective(state, comm, s.particles, sizeof(FluidRecord), [&] {
+  const bool peers = state.range(1) == 1;
+  time_collective(state, comm, s, sizeof(FluidRecord), [&] {
     dist::ExchangeVolume sent;
-    const auto owned = dist::migrate<FluidRecord>(comm, s.dec, s.own_fluid, cell, &sent);
+    const auto owned =
+        peers ? dist::migrate<FluidRecord>(comm, s.dec, s.routes, s.own_fluid, cell, &sent)
+              : dist::migrate<FluidRecord>(comm, s.dec, s.own_fluid, cell, &sent);
     benchmark::DoNotOptimize(owned.data());
     moved = sent.records;
     return owned.size() - (s.own_fluid.size() - sent.records);  // arrived from other ranks
@@ -187,11 +210,14 @@ class Silent : public benchmark::BenchmarkReporter {
 
 }  // namespace
 
-/// Every benchmark: dx 0.04, 0.03 and 0.02 m, 20 iterations on every rank, the slowest rank's
-/// time.
+/// Every benchmark: dx 0.04, 0.03 and 0.02 m, each all-to-all (peers 0) and between peers
+/// (peers 1), 20 iterations on every rank, the slowest rank's time.
 void on_marin(benchmark::internal::Benchmark* b) {
-  b->ArgName("dx_mm")->Arg(40)->Arg(30)->Arg(20)->Iterations(20)->UseManualTime()->Unit(
-      benchmark::kMillisecond);
+  b->ArgNames({"dx_mm", "peers"})
+      ->ArgsProduct({{40, 30, 20}, {0, 1}})
+      ->Iterations(20)
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK(halo_build)->Apply(on_marin);

@@ -1,7 +1,8 @@
 // Migration and halo exchange over MPI (run on 1 to 4 ranks): no particle is lost or doubled
 // in any step of a moving set, each ends on the rank that owns its cell, and each rank's halo
 // holds every particle within reach of its own, against a brute-force search of the whole set.
-// Also the collective refusal of bad input (Communicator::agree) and exact reductions.
+// Also the exchange between peers against the all-to-all, the halo routes' peers, the
+// collective refusal of bad input (Communicator::agree) and exact reductions.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -181,6 +182,142 @@ TEST_CASE(
   CHECK(pairs > 0);
   CHECK(missing == 0);
   if (comm.size() == 1) CHECK(halo.empty());
+}
+
+namespace {
+/// A record that says where it came from and went.
+struct Routed {
+  int from, to, k;
+};
+bool operator==(const Routed& a, const Routed& b) {
+  return a.from == b.from && a.to == b.to && a.k == b.k;
+}
+
+/// The ids of records, in their order.
+std::vector<std::uint32_t> ids_of(std::span<const Record> records) {
+  std::vector<std::uint32_t> out;
+  for (const auto& r : records) out.push_back(r.id);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("exchange between peers: what the all-to-all gives, in its order, and refusals") {
+  const dist::Communicator comm;
+  const int me = comm.rank(), ranks = comm.size();
+  // a ring: each rank sends to itself and to its two neighbours, a different count to each
+  std::vector<int> peers;
+  for (const int q : {(me + ranks - 1) % ranks, (me + 1) % ranks}) {
+    if (q != me) peers.push_back(q);
+  }
+  std::sort(peers.begin(), peers.end());
+  peers.erase(std::unique(peers.begin(), peers.end()), peers.end());
+  std::vector<Routed> records;
+  std::vector<std::size_t> offsets(std::size_t(ranks) + 1, 0);
+  for (int q = 0; q < ranks; ++q) {
+    const bool sent_to = q == me || std::count(peers.begin(), peers.end(), q) == 1;
+    const int count = sent_to ? (me * 7 + q * 3) % 5 + 1 : 0;
+    for (int k = 0; k < count; ++k) records.push_back({me, q, k});
+    offsets[std::size_t(q) + 1] = records.size();
+  }
+  const auto between_peers = comm.exchange<Routed>(records, offsets, peers);
+  const auto all_to_all = comm.exchange<Routed>(records, offsets);
+  INFO("rank ", me, " of ", ranks);
+  CHECK(between_peers.size() == all_to_all.size());
+  CHECK(between_peers == all_to_all);
+  CHECK(std::all_of(between_peers.begin(), between_peers.end(),
+                    [&](const Routed& r) { return r.to == me; }));
+
+  // refused on every rank before any message: peers out of order, and records to a non-peer
+  if (ranks >= 3) {
+    const std::vector<int> reversed(peers.rbegin(), peers.rend());
+    CHECK_THROWS_WITH(comm.exchange<Routed>(records, offsets, reversed),
+                      doctest::Contains("in increasing order"));
+  }
+  if (ranks >= 4) {
+    std::vector<std::size_t> far(std::size_t(ranks) + 1, 0);
+    const int opposite = (me + 2) % ranks;  // not next to this rank on the ring
+    for (int q = opposite; q < ranks; ++q) far[std::size_t(q) + 1] = 1;
+    const std::vector<Routed> one{{me, opposite, 0}};
+    CHECK_THROWS_WITH(comm.exchange<Routed>(one, far, peers),
+                      doctest::Contains(doctest::String(
+                          ("is not a peer of rank " + std::to_string(me)).c_str())));
+  }
+}
+
+TEST_CASE("halo routes: mutual peers; migration between them, or all-to-all past them") {
+  const dist::Communicator comm;
+  const auto grid = test_grid();
+  const std::size_t n = 3000;
+  const auto all = whole_set(grid, n);
+  const auto work = work_of(comm, grid, dealt_out(comm, all));
+  // a far read from one corner to the other (as mDBC's ghost nodes read): the owners of the
+  // far corner's stencil send to the near corner's owner, which sends nothing back to them
+  const std::vector<dist::FarRead> far_read{
+      {std::uint32_t(grid.linear({0, 0, 0})), std::uint32_t(grid.linear({11, 7, 4}))}};
+  const dist::CurveDecomposition<double, 3> dec(grid, work, comm.size(), far_read);
+  const auto routes = dist::halo_routes(dec, comm.rank());
+  auto cell = [&](const Record& r) { return cell_of(grid, r); };
+  INFO("rank ", comm.rank(), " of ", comm.size());
+
+  // mutual: every rank tells its peers, and hears from exactly its own peers
+  std::vector<std::size_t> offsets(std::size_t(comm.size()) + 1, 0);
+  std::vector<int> me_to_each;
+  for (int q = 0, k = 0; q < comm.size(); ++q) {
+    if (std::size_t(k) < routes.peers.size() && routes.peers[std::size_t(k)] == q) {
+      me_to_each.push_back(comm.rank());
+      ++k;
+    }
+    offsets[std::size_t(q) + 1] = me_to_each.size();
+  }
+  std::vector<int> heard_from;
+  comm.exchange<int>(me_to_each, offsets, &heard_from);
+  CHECK(heard_from == routes.peers);
+  // a rank's peers are the other owners of its halo cells and the ranks that hold its cells,
+  // and mutual; checked for every rank of this decomposition and of one in 12 pieces, where the
+  // far read's corners are not next to each other
+  const dist::CurveDecomposition<double, 3> twelve(grid, work, 12, far_read);
+  for (const auto* d : {&dec, &twelve}) {
+    std::vector<std::vector<int>> peers_of;
+    for (int r = 0; r < d->ranks(); ++r) peers_of.push_back(dist::halo_routes(*d, r).peers);
+    for (int r = 0; r < d->ranks(); ++r) {
+      std::set<int> expected;
+      for (const auto c : d->halo_cells(r)) expected.insert(d->owner(c));
+      for (const auto c : d->cells_of(r)) {
+        for (const int q : d->halo_destinations(c)) expected.insert(q);
+      }
+      expected.erase(r);
+      INFO("rank ", r, " of a decomposition in ", d->ranks());
+      CHECK(peers_of[std::size_t(r)] == std::vector<int>(expected.begin(), expected.end()));
+      for (const int q : peers_of[std::size_t(r)]) {
+        const auto& back = peers_of[std::size_t(q)];
+        CHECK(std::count(back.begin(), back.end(), r) == 1);
+      }
+    }
+  }
+
+  const auto owned = dist::migrate<Record>(comm, dec, dealt_out(comm, all), cell);
+  auto moved = [&](double by) {
+    std::vector<Record> out(owned);
+    for (auto& r : out) {
+      r.x[0] = std::clamp(r.x[0] + by, grid.domain().lo[0], grid.domain().hi[0] - 1e-9);
+    }
+    return out;
+  };
+  // a small move goes to the cells next to a rank's own: between peers
+  const auto near = moved(0.3);
+  dist::ExchangeVolume volume;
+  const auto near_peers = dist::migrate<Record>(comm, dec, routes, near, cell, &volume);
+  CHECK(volume.ranks == routes.peers.size());
+  CHECK(ids_of(near_peers) == ids_of(dist::migrate<Record>(comm, dec, near, cell)));
+  check_each_held_once(comm, near_peers, n);
+  // without peers every move to another rank is past them: all ranks go all-to-all
+  dist::HaloRoutes no_peers = routes;
+  no_peers.peers.clear();
+  const auto far = moved(6.0);
+  const auto far_fallback = dist::migrate<Record>(comm, dec, no_peers, far, cell, &volume);
+  if (comm.size() > 1) CHECK(volume.ranks == std::size_t(comm.size() - 1));
+  CHECK(ids_of(far_fallback) == ids_of(dist::migrate<Record>(comm, dec, far, cell)));
+  check_each_held_once(comm, far_fallback, n);
 }
 
 TEST_CASE("Communicator: exact reductions, and bad input refused on every rank with one message") {

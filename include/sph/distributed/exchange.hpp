@@ -4,7 +4,8 @@
 /// rank that owns its cell) and the halo (copies of a rank's particles for every rank whose
 /// stencil reaches their cell). Records are any trivially copyable type; cell_of(record) gives
 /// its cell's linear index in the decomposition's grid. The order of what arrives is fixed (by
-/// sender, then in the order sent), so that the result does not depend on timing.
+/// sender, then in the order sent), so that the result does not depend on timing. Under halo
+/// routes, the exchanges are messages between neighbouring ranks (the peers) only.
 #include <cstddef>
 #include <span>
 #include <sph/distributed/decomposition.hpp>
@@ -17,6 +18,7 @@ namespace sph::distributed {
 struct ExchangeVolume {
   std::size_t records = 0;  ///< records sent
   std::size_t bytes = 0;    ///< their bytes
+  std::size_t ranks = 0;    ///< other ranks exchanged with: the peers, or all for an all-to-all
 };
 
 namespace detail {
@@ -35,59 +37,119 @@ std::vector<T> group_by_destination(std::span<const T> records, int ranks,
   return grouped;
 }
 
+/// group_by_destination to the owner of each record's cell under decomposition.
+template <class T, std::floating_point S, int D, class CellOf>
+std::vector<T> group_by_owner(const Communicator& comm,
+                              const CurveDecomposition<S, D>& decomposition,
+                              std::span<const T> records, CellOf&& cell_of,
+                              std::vector<std::size_t>& offsets) {
+  require(decomposition.ranks() == comm.size(), "decomposition ranks", decomposition.ranks(),
+          "must be the communicator's size, " + std::to_string(comm.size()));
+  return group_by_destination<T>(
+      records, comm.size(), [&](const T& r, auto&& emit) { emit(decomposition.owner(cell_of(r))); },
+      offsets);
+}
+
 inline ExchangeVolume volume_sent(std::span<const std::size_t> offsets, int self,
                                   std::size_t record_bytes) {
   const std::size_t kept = offsets[std::size_t(self) + 1] - offsets[std::size_t(self)];
   const std::size_t records = offsets.back() - kept;
-  return {records, records * record_bytes};
+  return {records, records * record_bytes, offsets.size() - 2};
 }
 }  // namespace detail
 
 /// Sends every record to the rank that owns its cell and returns the records this rank owns
 /// now (its own that stay, and those that arrived, by sender). Collective. The total number of
-/// records over all ranks is unchanged; volume, if given, receives what left this rank.
+/// records over all ranks is unchanged; volume, if given, receives what left this rank. An
+/// all-to-all exchange: for a new decomposition, where a record may go to any rank.
 template <class T, std::floating_point S, int D, class CellOf>
 std::vector<T> migrate(const Communicator& comm, const CurveDecomposition<S, D>& decomposition,
                        std::span<const T> records, CellOf&& cell_of,
                        ExchangeVolume* volume = nullptr) {
-  require(decomposition.ranks() == comm.size(), "decomposition ranks", decomposition.ranks(),
-          "must be the communicator's size, " + std::to_string(comm.size()));
   std::vector<std::size_t> offsets;
-  const auto grouped = detail::group_by_destination<T>(
-      records, comm.size(), [&](const T& r, auto&& emit) { emit(decomposition.owner(cell_of(r))); },
-      offsets);
+  const auto grouped = detail::group_by_owner<T>(comm, decomposition, records, cell_of, offsets);
   if (volume) *volume = detail::volume_sent(offsets, comm.rank(), sizeof(T));
   return comm.exchange<T>(grouped, offsets);
 }
 
-/// CurveDecomposition::halo_destinations of every cell: the table exchange_halo sends by (a
-/// solver keeps it from one re-balance to the next).
+/// Where the halo copies of a rank's cells go, and which ranks it exchanges with.
+struct HaloRoutes {
+  std::vector<std::vector<int>> destinations;  ///< per cell: the ranks whose halo holds it
+  /// The ranks this one sends halo copies to or receives them from, in increasing order: the
+  /// owners of its halo cells and the ranks whose halo holds its cells. Mutual, since every
+  /// rank derives them from the same destinations.
+  std::vector<int> peers;
+};
+
+/// The halo routes of rank under decomposition: CurveDecomposition::halo_destinations of every
+/// cell (kept by a solver from one re-balance to the next) and the rank's peers.
 template <std::floating_point S, int D>
-std::vector<std::vector<int>> halo_destination_table(
-    const CurveDecomposition<S, D>& decomposition) {
-  std::vector<std::vector<int>> table(decomposition.grid().cell_count());
-  for (std::size_t c = 0; c < table.size(); ++c) table[c] = decomposition.halo_destinations(c);
-  return table;
+HaloRoutes halo_routes(const CurveDecomposition<S, D>& decomposition, int rank) {
+  HaloRoutes routes;
+  routes.destinations.resize(decomposition.grid().cell_count());
+  std::vector<char> peer(std::size_t(decomposition.ranks()), 0);
+  for (std::size_t c = 0; c < routes.destinations.size(); ++c) {
+    routes.destinations[c] = decomposition.halo_destinations(c);
+    const int owner = decomposition.owner(c);
+    for (const int q : routes.destinations[c]) {
+      if (owner == rank) peer[std::size_t(q)] = 1;
+      if (q == rank) peer[std::size_t(owner)] = 1;
+    }
+  }
+  peer[std::size_t(rank)] = 0;
+  for (int q = 0; q < decomposition.ranks(); ++q) {
+    if (peer[std::size_t(q)]) routes.peers.push_back(q);
+  }
+  return routes;
+}
+
+/// migrate between the peers of routes (built for decomposition): messages to and from the
+/// neighbours only, when every rank's records go to itself or its peers, which is the case
+/// whenever no record moved past the cells next to its rank's since the routes were built.
+/// Otherwise, which one reduction tells every rank, the all-to-all migrate.
+template <class T, std::floating_point S, int D, class CellOf>
+std::vector<T> migrate(const Communicator& comm, const CurveDecomposition<S, D>& decomposition,
+                       const HaloRoutes& routes, std::span<const T> records, CellOf&& cell_of,
+                       ExchangeVolume* volume = nullptr) {
+  std::vector<std::size_t> offsets;
+  const auto grouped = detail::group_by_owner<T>(comm, decomposition, records, cell_of, offsets);
+  int beyond_peers = 0;
+  for (int q = 0, k = 0; q < comm.size(); ++q) {
+    const bool peer = std::size_t(k) < routes.peers.size() && routes.peers[std::size_t(k)] == q;
+    if (peer) ++k;
+    if (q != comm.rank() && !peer && offsets[std::size_t(q) + 1] > offsets[std::size_t(q)]) {
+      beyond_peers = 1;
+    }
+  }
+  const bool all_to_all = comm.max(beyond_peers) == 1;
+  if (volume) {
+    *volume = detail::volume_sent(offsets, comm.rank(), sizeof(T));
+    if (!all_to_all) volume->ranks = routes.peers.size();
+  }
+  if (all_to_all) return comm.exchange<T>(grouped, offsets);
+  return comm.exchange<T>(grouped, offsets, routes.peers);
 }
 
 /// Sends a copy of each owned record to every other rank whose halo holds its cell
-/// (destinations[cell], from halo_destination_table) and returns the copies this rank
-/// receives: every particle of the cells of its halo, by sender. Collective.
+/// (routes.destinations[cell], from halo_routes) and returns the copies this rank receives:
+/// every particle of the cells of its halo, by sender. Collective; messages between peers only.
 template <class T, class CellOf>
-std::vector<T> exchange_halo(const Communicator& comm,
-                             const std::vector<std::vector<int>>& destinations,
+std::vector<T> exchange_halo(const Communicator& comm, const HaloRoutes& routes,
                              std::span<const T> owned, CellOf&& cell_of,
                              ExchangeVolume* volume = nullptr) {
   auto to = [&](const T& r, auto&& emit) {
-    for (const int q : destinations[cell_of(r)]) emit(q);
+    for (const int q : routes.destinations[cell_of(r)]) emit(q);
   };
   std::vector<std::size_t> offsets;
   const auto grouped = detail::group_by_destination<T>(owned, comm.size(), to, offsets);
-  if (volume) *volume = detail::volume_sent(offsets, comm.rank(), sizeof(T));
-  return comm.exchange<T>(grouped, offsets);
+  if (volume) {
+    *volume = detail::volume_sent(offsets, comm.rank(), sizeof(T));
+    volume->ranks = routes.peers.size();
+  }
+  return comm.exchange<T>(grouped, offsets, routes.peers);
 }
 
-/// exchange_halo under a decomposition (its destination table built for this call).
+/// exchange_halo under a decomposition (its routes built for this call).
 template <class T, std::floating_point S, int D, class CellOf>
 std::vector<T> exchange_halo(const Communicator& comm,
                              const CurveDecomposition<S, D>& decomposition,
@@ -95,7 +157,7 @@ std::vector<T> exchange_halo(const Communicator& comm,
                              ExchangeVolume* volume = nullptr) {
   require(decomposition.ranks() == comm.size(), "decomposition ranks", decomposition.ranks(),
           "must be the communicator's size, " + std::to_string(comm.size()));
-  return exchange_halo<T>(comm, halo_destination_table(decomposition), owned, cell_of, volume);
+  return exchange_halo<T>(comm, halo_routes(decomposition, comm.rank()), owned, cell_of, volume);
 }
 
 }  // namespace sph::distributed

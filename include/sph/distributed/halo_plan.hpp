@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <sph/core/error.hpp>
+#include <sph/distributed/exchange.hpp>
 #include <sph/distributed/mpi.hpp>
 #include <string>
 #include <vector>
@@ -18,19 +19,18 @@ namespace sph::distributed {
 class HaloPlan {
  public:
   /// Builds the plan from the sorted store s. To each other rank q go the own particles of the
-  /// own cells whose halo destinations (destinations[cell]) name q, by increasing cell,
+  /// own cells whose halo destinations (routes.destinations[cell]) name q, by increasing cell,
   /// boundary before fluid; q is sent their ids once, and finds each copy by id among its own
   /// arrays. owned[i] marks s's own particles; global_count is the run's particle count (ids
-  /// are below it). Collective.
+  /// are below it). Collective; it and every refresh exchange with routes.peers only.
   template <class Store>
-  void build(const Communicator& comm, const Store& s,
-             const std::vector<std::vector<int>>& destinations, std::size_t global_count,
-             const std::vector<char>& owned) {
+  void build(const Communicator& comm, const Store& s, const HaloRoutes& routes,
+             std::size_t global_count, const std::vector<char>& owned) {
     const int ranks = comm.size();
     std::vector<std::vector<std::uint32_t>> to(static_cast<std::size_t>(ranks));
     auto add = [&](const std::vector<std::size_t>& cells, const auto& bins, std::size_t offset) {
       for (const std::size_t c : cells) {
-        for (const int q : destinations[c]) {
+        for (const int q : routes.destinations[c]) {
           for (std::size_t k = bins.begin(c); k < bins.end(c); ++k) {
             to[std::size_t(q)].push_back(std::uint32_t(offset + k));
           }
@@ -49,7 +49,8 @@ class HaloPlan {
       }
       send_offsets_[std::size_t(q) + 1] = send_index_.size();
     }
-    const auto arrived = comm.exchange<std::uint32_t>(ids, send_offsets_);
+    peers_ = routes.peers;
+    const auto arrived = comm.exchange<std::uint32_t>(ids, send_offsets_, peers_);
     local_of_id_.assign(global_count, UINT32_MAX);
     for (std::size_t i = 0; i < s.nb + s.nf; ++i) local_of_id_[s.id[i]] = std::uint32_t(i);
     recv_index_.resize(arrived.size());
@@ -68,7 +69,7 @@ class HaloPlan {
   void refresh(const Communicator& comm, Pack&& pack, Unpack&& unpack) const {
     std::vector<T> out(send_index_.size());
     for (std::size_t k = 0; k < send_index_.size(); ++k) out[k] = pack(send_index_[k]);
-    const auto in = comm.exchange<T>(out, send_offsets_);
+    const auto in = comm.exchange<T>(out, send_offsets_, peers_);
     for (std::size_t k = 0; k < in.size(); ++k) unpack(recv_index_[k], in[k]);
   }
 
@@ -78,6 +79,7 @@ class HaloPlan {
  private:
   std::vector<std::uint32_t> send_index_;   ///< own particles to send, grouped by rank
   std::vector<std::size_t> send_offsets_;   ///< ranks + 1 offsets into send_index_
+  std::vector<int> peers_;                  ///< the ranks the copies go to and come from
   std::vector<std::uint32_t> recv_index_;   ///< where each received copy goes
   std::vector<std::uint32_t> local_of_id_;  ///< local index of each id held here
 };

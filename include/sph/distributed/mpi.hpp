@@ -2,11 +2,12 @@
 /// \file
 /// What the distributed layer asks of MPI (the MPI 3.1 standard; any implementation, tested
 /// with Open MPI): reductions of one value, the exchange of particle records between all pairs
-/// of ranks, and failure handling that brings the whole job down instead of leaving ranks
-/// waiting in a collective for one that has gone. Only for targets that link sph::mpi (CMake
-/// option SPH_WITH_MPI); <sph/sph.hpp> does not include it.
+/// of ranks or between neighbours only, and failure handling that brings the whole job down instead
+/// of leaving ranks waiting in a collective for one that has gone. Only for targets that link
+/// sph::mpi (CMake option SPH_WITH_MPI); <sph/sph.hpp> does not include it.
 #include <mpi.h>
 
+#include <algorithm>
 #include <array>
 #include <climits>
 #include <cstddef>
@@ -193,6 +194,84 @@ class Communicator {
     return received;
   }
 
+  /// exchange with point-to-point messages to and from peers only, instead of an all-to-all:
+  /// a rank sends and waits for 2 messages per peer (the byte count, then the records if there
+  /// are any), so an exchange costs O(peers), not O(ranks), however many ranks the job has.
+  /// peers: the other ranks this one may send to or receive from, in increasing order. Every
+  /// record goes to this rank or to a peer, and peers are mutual (q names this rank exactly
+  /// when this rank names q), which the halo routes are by construction (halo_routes). The
+  /// result is the same as exchange's: by sender, then in the order sent.
+  template <class T>
+  std::vector<T> exchange(std::span<const T> records, std::span<const std::size_t> offsets,
+                          std::span<const int> peers) const {
+    static_assert(std::is_trivially_copyable_v<T>, "exchanged records are copied as bytes");
+    require(offsets.size() == std::size_t(size_) + 1, "offsets size", offsets.size(),
+            "must be the number of ranks + 1");
+    const std::size_t n = peers.size();
+    std::vector<char> is_peer(std::size_t(size_), 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (peers[k] < 0 || peers[k] >= size_ || peers[k] == rank_ ||
+          (k > 0 && peers[k] <= peers[k - 1])) {
+        require(false, "peer", peers[k],
+                "must be another rank of the " + std::to_string(size_) + ", in increasing order");
+      }
+      is_peer[std::size_t(peers[k])] = 1;
+    }
+    auto records_to = [&](int q) { return offsets[std::size_t(q) + 1] - offsets[std::size_t(q)]; };
+    for (int q = 0; q < size_; ++q) {
+      if (q != rank_ && !is_peer[std::size_t(q)] && records_to(q) != 0) {
+        require(false, "records for rank " + std::to_string(q), records_to(q),
+                "must be 0: that rank is not a peer of rank " + std::to_string(rank_));
+      }
+    }
+    std::vector<int> send_bytes(n), recv_bytes(n);
+    std::vector<MPI_Request> requests;
+    requests.reserve(2 * n);
+    for (std::size_t k = 0; k < n; ++k) {
+      send_bytes[k] = byte_count<T>(records_to(peers[k]));
+      detail::check_mpi(MPI_Irecv(&recv_bytes[k], 1, MPI_INT, peers[k], count_tag, comm_,
+                                  &requests.emplace_back()),
+                        "MPI_Irecv");
+      detail::check_mpi(MPI_Isend(&send_bytes[k], 1, MPI_INT, peers[k], count_tag, comm_,
+                                  &requests.emplace_back()),
+                        "MPI_Isend");
+    }
+    wait_all(requests);
+    const std::size_t own = records_to(rank_);
+    std::size_t total = own;
+    for (std::size_t k = 0; k < n; ++k) {
+      total += std::size_t(recv_bytes[k]) / sizeof(T);
+    }
+    std::vector<T> received(total);
+    requests.clear();
+    std::size_t at = 0;
+    bool own_placed = false;
+    auto place_own = [&] {
+      std::copy_n(records.begin() + std::ptrdiff_t(offsets[std::size_t(rank_)]), own,
+                  received.begin() + std::ptrdiff_t(at));
+      at += own;
+      own_placed = true;
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!own_placed && peers[k] > rank_) place_own();
+      if (recv_bytes[k] > 0) {
+        detail::check_mpi(MPI_Irecv(received.data() + at, recv_bytes[k], MPI_BYTE, peers[k],
+                                    data_tag, comm_, &requests.emplace_back()),
+                          "MPI_Irecv");
+      }
+      at += std::size_t(recv_bytes[k]) / sizeof(T);
+    }
+    if (!own_placed) place_own();
+    for (std::size_t k = 0; k < n; ++k) {
+      if (send_bytes[k] == 0) continue;
+      detail::check_mpi(MPI_Isend(records.data() + offsets[std::size_t(peers[k])], send_bytes[k],
+                                  MPI_BYTE, peers[k], data_tag, comm_, &requests.emplace_back()),
+                        "MPI_Isend");
+    }
+    wait_all(requests);
+    return received;
+  }
+
  private:
   template <class T>
   T reduce(T value, MPI_Op op) const {
@@ -201,6 +280,16 @@ class Communicator {
                       "MPI_Allreduce");
     return out;
   }
+
+  static void wait_all(std::vector<MPI_Request>& requests) {
+    detail::check_mpi(MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE),
+                      "MPI_Waitall");
+  }
+
+  /// Tags of the two messages of a peer exchange. Messages between two ranks with one tag arrive
+  /// in the order sent (MPI 3.1, 3.5), so consecutive exchanges do not mix.
+  static constexpr int count_tag = 1;
+  static constexpr int data_tag = 2;
 
   template <class T>
   static int byte_count(std::size_t records) {

@@ -207,8 +207,8 @@ class MpiPartition {
       return grid.linear(grid.coords([&](int d) { return m.x[d]; }));
     };
     if (rebalance) rebalance_cells(s, grid, own, cell, integrator);
-    auto arrived = migrate<Moving<H>>(comm_, *dec_, own, cell, &migration_);
-    const auto halo = exchange_halo<Moving<H>>(comm_, destinations_, arrived, cell, &halo_);
+    auto arrived = migrate<Moving<H>>(comm_, *dec_, routes_, own, cell, &migration_);
+    const auto halo = exchange_halo<Moving<H>>(comm_, routes_, arrived, cell, &halo_);
     arrived.insert(arrived.end(), halo.begin(), halo.end());
     std::sort(arrived.begin(), arrived.end(),
               [](const Moving<H>& a, const Moving<H>& b) { return a.key < b.key; });
@@ -254,7 +254,7 @@ class MpiPartition {
     own_cells(s.boundary_cells, s.boundary_bins, 0, false);
     own_cells(s.fluid_cells, s.fluid_bins, s.nb, true);
     sorted_ = true;
-    plan_.build(comm_, s, destinations_, global_count_, owned_);
+    plan_.build(comm_, s, routes_, global_count_, owned_);
     // this rank's work, from the counts of its cells and their stencils (all held here)
     auto count = [](const auto& bins) {
       return [&bins](std::size_t k) { return bins.end(k) - bins.begin(k); };
@@ -400,16 +400,15 @@ class MpiPartition {
     comm_.sum_in_place(fluid);
     comm_.sum_in_place(boundary);
     dec_.emplace(grid, pair_loop_work(grid, fluid, boundary), comm_.size(), far_reads_);
-    destinations_ = halo_destination_table(*dec_);
-    detail::move_boundary(comm_, *dec_, destinations_, s, grid, owned_, integrator,
-                          ghost_offset_of_id_);
+    routes_ = halo_routes(*dec_, comm_.rank());
+    detail::move_boundary(comm_, *dec_, routes_, s, grid, owned_, integrator, ghost_offset_of_id_);
     ++rebalances_;
   }
 
   /// Makes share this rank's: its decomposition, halo destinations and ids; returns its
   /// particles.
   InitialParticles<S, D> keep(detail::Share<S, D>&& share) {
-    destinations_ = halo_destination_table(share.decomposition);
+    routes_ = halo_routes(share.decomposition, comm_.rank());
     dec_.emplace(std::move(share.decomposition));
     ids_ = std::move(share.ids);
     return std::move(share.particles);
@@ -420,12 +419,12 @@ class MpiPartition {
   std::vector<double> work_per_rank_;
   long rebalances_ = 0;
   std::optional<CurveDecomposition<S, D>> dec_;
-  std::vector<std::vector<int>> destinations_;  ///< the ranks whose halo holds each cell
-  std::vector<Vec<S, D>> ghost_offset_of_id_;   ///< mDBC: each boundary id's ghost offset
-  std::vector<FarRead> far_reads_;              ///< mDBC: the cells the ghost nodes read
-  std::vector<std::uint32_t> ids_;              ///< construction ids of the share
-  std::size_t global_count_ = 0;                ///< particles of the whole run at construction
-  std::size_t global_boundary_ = 0;             ///< of which boundary particles
+  HaloRoutes routes_;                          ///< where each cell's halo copies go
+  std::vector<Vec<S, D>> ghost_offset_of_id_;  ///< mDBC: each boundary id's ghost offset
+  std::vector<FarRead> far_reads_;             ///< mDBC: the cells the ghost nodes read
+  std::vector<std::uint32_t> ids_;             ///< construction ids of the share
+  std::size_t global_count_ = 0;               ///< particles of the whole run at construction
+  std::size_t global_boundary_ = 0;            ///< of which boundary particles
   bool sorted_ = false;
   std::vector<char> owned_;         ///< per local particle: 1 for own, 0 for a halo copy
   std::vector<std::uint64_t> key_;  ///< per local fluid particle: its place in the last sort

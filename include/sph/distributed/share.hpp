@@ -147,16 +147,16 @@ struct Wall {
   [[no_unique_address]] std::array<S, H> history;
 };
 
-/// After the cells were cut again (dec, destinations): sends this rank's own boundary particles
+/// After the cells were cut again (dec, routes): sends this rank's own boundary particles
 /// (owned[i] != 0), with their history, to their new owners and halos, and rebuilds the
 /// boundary group of s as one process holds it: by cell, then construction id, which the
 /// solver's stable boundary sort keeps, with the ghost offset of each id from
 /// ghost_offset_of_id (if not empty). The fluid is left for the caller to rebuild (s.nf = 0).
 template <class Store, std::floating_point S, int D, class Integrator>
 void move_boundary(const Communicator& comm, const CurveDecomposition<S, D>& dec,
-                   const std::vector<std::vector<int>>& destinations, Store& s,
-                   const CellGrid<S, D>& grid, const std::vector<char>& owned,
-                   Integrator& integrator, const std::vector<Vec<S, D>>& ghost_offset_of_id) {
+                   const HaloRoutes& routes, Store& s, const CellGrid<S, D>& grid,
+                   const std::vector<char>& owned, Integrator& integrator,
+                   const std::vector<Vec<S, D>>& ghost_offset_of_id) {
   constexpr int H = Integrator::history_values;
   using W = Wall<S, D, H>;
   std::vector<W> walls;
@@ -171,7 +171,7 @@ void move_boundary(const Communicator& comm, const CurveDecomposition<S, D>& dec
   }
   auto cell = [&](const W& w) { return grid.linear(grid.coords([&](int d) { return w.x[d]; })); };
   auto arrived = migrate<W>(comm, dec, walls, cell);
-  const auto halo = exchange_halo<W>(comm, destinations, arrived, cell);
+  const auto halo = exchange_halo<W>(comm, routes, arrived, cell);
   arrived.insert(arrived.end(), halo.begin(), halo.end());
   std::sort(arrived.begin(), arrived.end(), [&](const W& a, const W& b) {
     const auto ca = cell(a), cb = cell(b);
