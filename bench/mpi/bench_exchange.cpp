@@ -106,7 +106,7 @@ Share share(const dist::Communicator& comm, double dx) {
   const auto grouped = dist::detail::group_by_destination<std::size_t>(
       index, comm.size(),
       [&](std::size_t i, auto&& emit) {
-        for (const int q : out.routes.destinations[own_cell[i]]) emit(q);
+        for (const int q : out.routes.destinations(own_cell[i])) emit(q);
       },
       out.refresh_offsets);
   for (const auto i : grouped) out.refresh.push_back(own_state[i]);
@@ -152,7 +152,7 @@ void halo_build(benchmark::State& state) {
       const auto grouped = dist::detail::group_by_destination<FluidRecord>(
           s.own_fluid, comm.size(),
           [&](const FluidRecord& r, auto&& emit) {
-            for (const int q : s.routes.destinations[cell(r)]) emit(q);
+            for (const int q : s.routes.destinations(cell(r))) emit(q);
           },
           offsets);
       halo = comm.exchange<FluidRecord>(grouped, offsets);

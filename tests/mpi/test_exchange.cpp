@@ -288,6 +288,19 @@ TEST_CASE("halo routes: mutual peers; migration between them, or all-to-all past
       expected.erase(r);
       INFO("rank ", r, " of a decomposition in ", d->ranks());
       CHECK(peers_of[std::size_t(r)] == std::vector<int>(expected.begin(), expected.end()));
+      // the destinations of the rank's own cells, none stored for the others
+      const auto routes_r = dist::halo_routes(*d, r);
+      std::size_t wrong = 0, stored_elsewhere = 0;
+      for (std::size_t c = 0; c < grid.cell_count(); ++c) {
+        const auto to = routes_r.destinations(c);
+        if (d->owner(c) != r) {
+          stored_elsewhere += to.size();
+        } else if (!std::ranges::equal(to, d->halo_destinations(c))) {
+          ++wrong;
+        }
+      }
+      CHECK(wrong == 0);
+      CHECK(stored_elsewhere == 0);
       for (const int q : peers_of[std::size_t(r)]) {
         const auto& back = peers_of[std::size_t(q)];
         CHECK(std::count(back.begin(), back.end(), r) == 1);

@@ -6,7 +6,9 @@
 /// its cell's linear index in the decomposition's grid. The order of what arrives is fixed (by
 /// sender, then in the order sent), so that the result does not depend on timing. Under halo
 /// routes, the exchanges are messages between neighbouring ranks (the peers) only.
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <sph/distributed/decomposition.hpp>
 #include <sph/distributed/mpi.hpp>
@@ -72,33 +74,51 @@ std::vector<T> migrate(const Communicator& comm, const CurveDecomposition<S, D>&
   return comm.exchange<T>(grouped, offsets);
 }
 
-/// Where the halo copies of a rank's cells go, and which ranks it exchanges with.
+/// Where the halo copies of a rank's own cells go, and which ranks it exchanges with. Sized
+/// by the rank's own cells, not the whole run's: 4 bytes per cell of the grid for the index,
+/// and the destinations of the own cells only.
 struct HaloRoutes {
-  std::vector<std::vector<int>> destinations;  ///< per cell: the ranks whose halo holds it
+  /// The ranks whose halo holds cell, one of this rank's own, in increasing order (empty for
+  /// the cells of other ranks).
+  std::span<const int> destinations(std::size_t cell) const {
+    return std::span<const int>(to).subspan(first[cell], first[cell + 1] - first[cell]);
+  }
   /// The ranks this one sends halo copies to or receives them from, in increasing order: the
-  /// owners of its halo cells and the ranks whose halo holds its cells. Mutual, since every
-  /// rank derives them from the same destinations.
+  /// ranks whose halo holds its cells and the owners of its halo cells. Mutual, since every
+  /// rank derives them from the same decomposition.
   std::vector<int> peers;
+  std::vector<std::uint32_t> first;  ///< per cell + 1: where its destinations start in to
+  std::vector<int> to;               ///< the destinations of the own cells, by cell
 };
 
-/// The halo routes of rank under decomposition: CurveDecomposition::halo_destinations of every
-/// cell (kept by a solver from one re-balance to the next) and the rank's peers.
+/// The halo routes of rank under decomposition (kept by a solver from one re-balance to the
+/// next): CurveDecomposition::halo_destinations of each of its own cells, and its peers. Work
+/// in proportion to the rank's own and halo cells, besides one pass over the index.
 template <std::floating_point S, int D>
 HaloRoutes halo_routes(const CurveDecomposition<S, D>& decomposition, int rank) {
   HaloRoutes routes;
-  routes.destinations.resize(decomposition.grid().cell_count());
-  std::vector<char> peer(std::size_t(decomposition.ranks()), 0);
-  for (std::size_t c = 0; c < routes.destinations.size(); ++c) {
-    routes.destinations[c] = decomposition.halo_destinations(c);
-    const int owner = decomposition.owner(c);
-    for (const int q : routes.destinations[c]) {
-      if (owner == rank) peer[std::size_t(q)] = 1;
-      if (q == rank) peer[std::size_t(owner)] = 1;
-    }
+  const std::size_t n = decomposition.grid().cell_count();
+  std::vector<std::uint32_t> count(n + 1, 0);
+  std::vector<std::vector<int>> own;
+  const auto cells = decomposition.cells_of(rank);
+  std::vector<int> peers;
+  for (const std::uint32_t c : cells) {
+    own.push_back(decomposition.halo_destinations(c));
+    count[std::size_t(c) + 1] = std::uint32_t(own.back().size());
+    peers.insert(peers.end(), own.back().begin(), own.back().end());
   }
-  peer[std::size_t(rank)] = 0;
-  for (int q = 0; q < decomposition.ranks(); ++q) {
-    if (peer[std::size_t(q)]) routes.peers.push_back(q);
+  for (const std::uint32_t c : decomposition.halo_cells(rank)) {
+    peers.push_back(decomposition.owner(c));
+  }
+  std::sort(peers.begin(), peers.end());
+  peers.erase(std::unique(peers.begin(), peers.end()), peers.end());
+  routes.peers = std::move(peers);
+  for (std::size_t c = 0; c < n; ++c) count[c + 1] += count[c];
+  routes.first = std::move(count);
+  routes.to.resize(routes.first[n]);
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    std::copy(own[k].begin(), own[k].end(),
+              routes.to.begin() + std::ptrdiff_t(routes.first[cells[k]]));
   }
   return routes;
 }
@@ -130,15 +150,16 @@ std::vector<T> migrate(const Communicator& comm, const CurveDecomposition<S, D>&
   return comm.exchange<T>(grouped, offsets, routes.peers);
 }
 
-/// Sends a copy of each owned record to every other rank whose halo holds its cell
-/// (routes.destinations[cell], from halo_routes) and returns the copies this rank receives:
-/// every particle of the cells of its halo, by sender. Collective; messages between peers only.
+/// Sends a copy of each owned record (one in a cell of this rank's) to every other rank whose halo
+/// holds its cell (routes.destinations(cell), from halo_routes) and returns the copies this rank
+/// receives: every particle of the cells of its halo, by sender. Collective; messages between peers
+/// only.
 template <class T, class CellOf>
 std::vector<T> exchange_halo(const Communicator& comm, const HaloRoutes& routes,
                              std::span<const T> owned, CellOf&& cell_of,
                              ExchangeVolume* volume = nullptr) {
   auto to = [&](const T& r, auto&& emit) {
-    for (const int q : routes.destinations[cell_of(r)]) emit(q);
+    for (const int q : routes.destinations(cell_of(r))) emit(q);
   };
   std::vector<std::size_t> offsets;
   const auto grouped = detail::group_by_destination<T>(owned, comm.size(), to, offsets);

@@ -19,7 +19,7 @@ namespace sph::distributed {
 class HaloPlan {
  public:
   /// Builds the plan from the sorted store s. To each other rank q go the own particles of the
-  /// own cells whose halo destinations (routes.destinations[cell]) name q, by increasing cell,
+  /// own cells whose halo destinations (routes.destinations(cell)) name q, by increasing cell,
   /// boundary before fluid; q is sent their ids once, and finds each copy by id among its own
   /// arrays. owned[i] marks s's own particles; global_count is the run's particle count (ids
   /// are below it). Collective; it and every refresh exchange with routes.peers only.
@@ -30,7 +30,7 @@ class HaloPlan {
     std::vector<std::vector<std::uint32_t>> to(static_cast<std::size_t>(ranks));
     auto add = [&](const std::vector<std::size_t>& cells, const auto& bins, std::size_t offset) {
       for (const std::size_t c : cells) {
-        for (const int q : routes.destinations[c]) {
+        for (const int q : routes.destinations(c)) {
           for (std::size_t k = bins.begin(c); k < bins.end(c); ++k) {
             to[std::size_t(q)].push_back(std::uint32_t(offset + k));
           }
