@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <map>
 #include <random>
 #include <set>
 #include <sph/core/error.hpp>
 #include <sph/distributed/decomposition.hpp>
 #include <sph/distributed/hilbert.hpp>
+#include <sph/distributed/id_index.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <string>
 #include <vector>
@@ -312,4 +314,56 @@ TEST_CASE("curve decomposition: bad input is refused by name") {
   work[5] = -1;
   CHECK_THROWS_WITH_AS(Dec(grid, work, 2), "sph: cell_work of cell 5 = -1: must be finite and >= 0",
                        sph::invalid_argument);
+}
+
+TEST_CASE("IdIndex: every id held is found at its index, every other id is absent") {
+  std::mt19937 rng(7);
+  // random ids, consecutive ones, and multiples of a power of two (which a hash that keeps the
+  // low bits would pile into one slot)
+  const std::vector<std::vector<std::uint32_t>> sets = {
+      [&] {
+        std::vector<std::uint32_t> v(5000);
+        for (auto& id : v) id = std::uniform_int_distribution<std::uint32_t>(0, 1u << 30)(rng);
+        return v;
+      }(),
+      [] {
+        std::vector<std::uint32_t> v(3000);
+        for (std::size_t k = 0; k < v.size(); ++k) v[k] = std::uint32_t(100000 + k);
+        return v;
+      }(),
+      [] {
+        std::vector<std::uint32_t> v(2048);
+        for (std::size_t k = 0; k < v.size(); ++k) v[k] = std::uint32_t(k) << 16;
+        return v;
+      }(),
+      {}};
+  for (const auto& ids : sets) {
+    std::map<std::uint32_t, std::uint32_t> brute;
+    sph::distributed::IdIndex index;
+    index.reset(ids.size());
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      if (brute.count(ids[k])) continue;  // held once
+      brute[ids[k]] = std::uint32_t(k);
+      index.insert(ids[k], std::uint32_t(k));
+    }
+    std::size_t wrong = 0;
+    for (const auto& [id, k] : brute) wrong += index.find(id) == k ? 0 : 1;
+    CHECK(wrong == 0);
+    std::size_t found_absent = 0;
+    for (int t = 0; t < 20000; ++t) {
+      const auto id = std::uniform_int_distribution<std::uint32_t>(0, UINT32_MAX - 1)(rng);
+      const bool held = brute.count(id) == 1;
+      const auto k = index.find(id);
+      found_absent += (held ? k != brute[id] : k != sph::distributed::IdIndex::absent) ? 1 : 0;
+    }
+    CHECK(found_absent == 0);
+  }
+  sph::distributed::IdIndex index;
+  index.reset(1);
+  CHECK_THROWS_WITH_AS(index.insert(UINT32_MAX, 0), doctest::Contains("id"), sph::invalid_argument);
+  index.insert(3, 0);
+  CHECK_THROWS_WITH_AS(index.insert(4, 1), doctest::Contains("at most what reset made room for"),
+                       sph::invalid_argument);
+  CHECK(index.find(3) == 0);
+  CHECK(index.find(4) == sph::distributed::IdIndex::absent);
 }

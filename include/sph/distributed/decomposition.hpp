@@ -144,8 +144,10 @@ class CurveDecomposition {
     std::vector<double> prefix(n + 1, 0.0);
     for (std::size_t k = 0; k < n; ++k) {
       const double w = cell_work[curve_[k]];
-      require(std::isfinite(w) && w >= 0, "cell_work of cell " + std::to_string(curve_[k]), w,
-              "must be finite and >= 0");
+      if (!std::isfinite(w) || w < 0) {
+        require(false, "cell_work of cell " + std::to_string(curve_[k]), w,
+                "must be finite and >= 0");
+      }
       prefix[k + 1] = prefix[k] + w;
     }
     const double total = prefix[n];
@@ -171,10 +173,11 @@ class CurveDecomposition {
       }
     }
     for (const FarRead& f : by_from_) {
-      require(f.from < n && f.at < n,
-              "far read (" + std::to_string(f.from) + ", " + std::to_string(f.at) + ")",
-              std::max(f.from, f.at),
-              "must name cells below the grid's cell count " + std::to_string(n));
+      if (f.from >= n || f.at >= n) {
+        require(false, "far read (" + std::to_string(f.from) + ", " + std::to_string(f.at) + ")",
+                std::max(f.from, f.at),
+                "must name cells below the grid's cell count " + std::to_string(n));
+      }
     }
     std::sort(by_from_.begin(), by_from_.end());
     by_from_.erase(std::unique(by_from_.begin(), by_from_.end()), by_from_.end());

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <sph/core/error.hpp>
 #include <sph/distributed/exchange.hpp>
+#include <sph/distributed/id_index.hpp>
 #include <sph/distributed/mpi.hpp>
 #include <string>
 #include <vector>
@@ -20,12 +21,12 @@ class HaloPlan {
  public:
   /// Builds the plan from the sorted store s. To each other rank q go the own particles of the
   /// own cells whose halo destinations (routes.destinations(cell)) name q, by increasing cell,
-  /// boundary before fluid; q is sent their ids once, and finds each copy by id among its own
-  /// arrays. owned[i] marks s's own particles; global_count is the run's particle count (ids
-  /// are below it). Collective; it and every refresh exchange with routes.peers only.
+  /// boundary before fluid; q is sent their ids once, and finds each copy by id among its halo
+  /// copies. owned[i] marks s's own particles. Collective; it and every refresh exchange with
+  /// routes.peers only. Memory and work in proportion to the particles this rank holds.
   template <class Store>
   void build(const Communicator& comm, const Store& s, const HaloRoutes& routes,
-             std::size_t global_count, const std::vector<char>& owned) {
+             const std::vector<char>& owned) {
     const int ranks = comm.size();
     std::vector<std::vector<std::uint32_t>> to(static_cast<std::size_t>(ranks));
     auto add = [&](const std::vector<std::size_t>& cells, const auto& bins, std::size_t offset) {
@@ -51,14 +52,20 @@ class HaloPlan {
     }
     peers_ = routes.peers;
     const auto arrived = comm.exchange<std::uint32_t>(ids, send_offsets_, peers_);
-    local_of_id_.assign(global_count, UINT32_MAX);
-    for (std::size_t i = 0; i < s.nb + s.nf; ++i) local_of_id_[s.id[i]] = std::uint32_t(i);
+    std::size_t copies = 0;
+    for (std::size_t i = 0; i < s.nb + s.nf; ++i) copies += owned[i] ? 0 : 1;
+    copy_of_id_.reset(copies);
+    for (std::size_t i = 0; i < s.nb + s.nf; ++i) {
+      if (!owned[i]) copy_of_id_.insert(s.id[i], std::uint32_t(i));
+    }
     recv_index_.resize(arrived.size());
     for (std::size_t k = 0; k < arrived.size(); ++k) {
-      const std::uint32_t i = local_of_id_[arrived[k]];
-      require(i != UINT32_MAX && !owned[i], "halo particle id", arrived[k],
-              "must be a halo copy on rank " + std::to_string(comm.rank()) +
-                  " (the ranks disagree on the halo)");
+      const std::uint32_t i = copy_of_id_.find(arrived[k]);
+      if (i == IdIndex::absent) {
+        require(false, "halo particle id", arrived[k],
+                "must be a halo copy on rank " + std::to_string(comm.rank()) +
+                    " (the ranks disagree on the halo)");
+      }
       recv_index_[k] = i;
     }
   }
@@ -77,11 +84,11 @@ class HaloPlan {
   std::size_t received() const { return recv_index_.size(); }
 
  private:
-  std::vector<std::uint32_t> send_index_;   ///< own particles to send, grouped by rank
-  std::vector<std::size_t> send_offsets_;   ///< ranks + 1 offsets into send_index_
-  std::vector<int> peers_;                  ///< the ranks the copies go to and come from
-  std::vector<std::uint32_t> recv_index_;   ///< where each received copy goes
-  std::vector<std::uint32_t> local_of_id_;  ///< local index of each id held here
+  std::vector<std::uint32_t> send_index_;  ///< own particles to send, grouped by rank
+  std::vector<std::size_t> send_offsets_;  ///< ranks + 1 offsets into send_index_
+  std::vector<int> peers_;                 ///< the ranks the copies go to and come from
+  std::vector<std::uint32_t> recv_index_;  ///< where each received copy goes
+  IdIndex copy_of_id_;                     ///< local index of each halo copy, by id
 };
 
 }  // namespace sph::distributed

@@ -254,7 +254,7 @@ class MpiPartition {
     own_cells(s.boundary_cells, s.boundary_bins, 0, false);
     own_cells(s.fluid_cells, s.fluid_bins, s.nb, true);
     sorted_ = true;
-    plan_.build(comm_, s, routes_, global_count_, owned_);
+    plan_.build(comm_, s, routes_, owned_);
     // this rank's work, from the counts of its cells and their stencils (all held here)
     auto count = [](const auto& bins) {
       return [&bins](std::size_t k) { return bins.end(k) - bins.begin(k); };
