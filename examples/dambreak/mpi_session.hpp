@@ -77,7 +77,6 @@ inline void require_distributable(const Options& o, bool study) {
     bad(option, value, why + " (under mpirun with " + ranks + " ranks; one rank runs everything)");
   };
   if (study) refuse("study/stability", "", "runs on one rank only");
-  if (o.tensile != "none") refuse("--tensile", o.tensile, "is not distributed yet: use none");
 }
 
 }  // namespace dambreak

@@ -324,8 +324,8 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
                                  static_cast<NoTensile*>(nullptr));
           }
         }
-        // SPHysics' set-up: the cubic spline with the tensile correction (one process only)
-        if constexpr (std::is_same_v<K, sph::CubicSpline<S, D>> && !Partition::distributed) {
+        // SPHysics' set-up: the cubic spline with the tensile correction
+        if constexpr (std::is_same_v<K, sph::CubicSpline<S, D>>) {
           if (o.tensile == "monaghan") {
             return with_shifting(static_cast<sph::NoShifting*>(nullptr),
                                  static_cast<sph::TensileCorrection<S>*>(nullptr));

@@ -1,6 +1,7 @@
 // The compositions a run over MPI ranks has (built with SPH_WITH_MPI): the symplectic,
 // predictor-corrector and (run_distributed_verlet.cpp) Verlet integrators with dynamic boundary
-// particles, any filter, viscosity and kernel, and shifting; the symplectic integrator with mDBC
+// particles, any filter, viscosity and kernel, shifting and the tensile correction; the symplectic
+// integrator with mDBC
 // (run_distributed_mdbc.cpp). sph::distributed::MpiPartition says what is not distributed yet.
 #include <sph/distributed/partition.hpp>
 

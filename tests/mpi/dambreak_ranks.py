@@ -7,12 +7,13 @@
   particle once, with the one-rank snapshot's densities;
 - case 1 (predictor-corrector), case 5 (Verlet), case 12 (MLS + laminar+SPS) and case 13
   (delta-SPH + Fickian shifting) on 3 ranks, shorter, the same; case 13 with mDBC on 2 and 4;
+  case 9 with the cubic spline and Monaghan's tensile correction on 3;
 - case 9 stopped halfway on 2 ranks (by --max-steps, with --checkpoint-every) and resumed on 3
   writes gauges.csv and pressure.csv byte for byte as the straight run on one rank; so does a
   4-rank checkpoint resumed by one process;
 - removing particles (--density-band, --exclude-max) on 3 ranks: the same outputs and the same
   list of removals in run.json as on one rank;
-- a bad option, and what is not distributed yet (the tensile correction), are refused
+- a bad option, and what is not distributed yet (the study mode), are refused
   with one message and exit status 2.
 Usage: dambreak_ranks.py MPIEXEC SPH_DAMBREAK"""
 import json
@@ -129,10 +130,18 @@ with tempfile.TemporaryDirectory() as tmp:
     same_outputs("case13-mdbc", [2, 4], "--case", "13", "--boundary", "mdbc", "--dx", "0.06",
                  "--half", "--t-end", "0.2")
 
+    # SPHysics' set-up: the cubic spline with Monaghan's tensile correction
+    same_outputs("tensile", [3], "--case", "9", "--kernel", "cubic", "--tensile", "monaghan",
+                 "--dx", "0.06", "--half", "--t-end", "0.2")
+
     for args, text in ((["--dx", "5"], "invalid --dx '5'"),
-                       (["--tensile", "monaghan", "--kernel", "cubic"],
-                        "invalid --tensile 'monaghan'")):
-        p = run(3, os.path.join(tmp, "refused"), *args, timeout=120)
+                       (["study", "--cases", "9"], "invalid study/stability")):
+        if args[0] == "study":  # the mode comes first, before run's options
+            cmd = [mpiexec, "--oversubscribe", "-n", "3", program, *args, "--out",
+                   os.path.join(tmp, "refused")]
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        else:
+            p = run(3, os.path.join(tmp, "refused"), *args, timeout=120)
         if p is None:
             continue
         said = p.stdout + p.stderr
