@@ -405,7 +405,7 @@ class MpiPartition {
     ++rebalances_;
   }
 
-  /// Makes share this rank's: its decomposition, halo destinations and ids; returns its
+  /// Makes share this rank's: its decomposition, halo routes and ids; returns its
   /// particles.
   InitialParticles<S, D> keep(detail::Share<S, D>&& share) {
     routes_ = halo_routes(share.decomposition, comm_.rank());
