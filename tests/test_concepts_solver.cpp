@@ -794,7 +794,7 @@ TEST_CASE("concepts: a user shifting law plugs in without solver changes") {
   REQUIRE(!plain.step());
   // Both sort the same way at the start of the step and do not sort again (a shift of 0.001 h
   // is far below skin/2), so index i is the same particle in both.
-  CHECK(shifted.counters().shift_sorts == 0);
+  CHECK(shifted.counters().skin_sorts == 0);
   int moved = 0;
   double largest = 0;
   for (std::size_t i = 0; i < shifted.size(); ++i) {

@@ -110,7 +110,7 @@ TEST_CASE("shifting: a perturbed periodic lattice in uniform motion relaxes") {
   const S without = nearest_spread(plain, n.dx, period);
   MESSAGE("nearest-neighbour spread / dx: start "
           << before << ", after " << steps << " steps with shifting " << with << ", without "
-          << without << "; sorts " << shifted.counters().shift_sorts);
+          << without << "; sorts " << shifted.counters().skin_sorts);
   CHECK(with < 0.5 * before);
   CHECK(with < 0.5 * without);
 }
@@ -154,4 +154,90 @@ TEST_CASE("shifting: surface particles are not moved along the normal") {
   CHECK(std::abs(hi1 - hi0) < 0.01 * n.dx);
   CHECK(hi2 - hi0 > 0.05 * n.dx);
   CHECK(lo0 - lo2 > 0.05 * n.dx);
+}
+
+namespace {
+
+/// A shifting law that exposes its sums: the displacement is (grad_c, div_r) scaled by 1e-7 m^2
+/// (1e-7 m for div_r), whatever the speed and step, so that a particle's shift is a readout of
+/// the sums the fluid pass gave it.
+struct SumsReadout {
+  using scalar_type = double;
+  static constexpr int dimension = 3;
+  static constexpr bool enabled = true;
+  static constexpr const char* name = "sums readout";
+  double h_;
+  double h() const { return h_; }
+  sph::Vec<double, 3> displacement(const sph::ShiftSums<double, 3>& sums, double, double) const {
+    return 1e-7 * sph::Vec<double, 3>(sums.grad_c[0], sums.grad_c[1], sums.grad_c[2] + sums.div_r);
+  }
+};
+
+template <class Shifting>
+using VerletSolver3 =
+    sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, sph::ArtificialViscosity<S>,
+                sph::NoDensityTreatment, sph::Verlet<S, 3>, sph::DynamicBoundary<S>, sph::NoXsph,
+                Shifting>;
+
+}  // namespace
+
+// The shifting sums come from the last rate evaluation of a step, Verlet's only one, at the
+// positions and densities the step started from: each fluid particle's sums, read back through
+// its shift, against a brute-force sum over every particle (fluid and wall) within 2h. A 3D
+// block with every particle moved by up to 0.3 dx, densities within 2 % of rho0, on three wall
+// layers, so that surfaces, corners and walls all contribute.
+TEST_CASE("shifting: the fluid pass's shift sums match brute force pair by pair (3D)") {
+  using V3 = sph::Vec<S, 3>;
+  const Numbers<S> n;
+  auto init = sph_test::random_block<S, 3>(n, 8, 0.1, 0.3, 0.5, 0.02, 11);
+  init.boundary =
+      sph::fill_box(sph::Box<S, 3>{{0.06, 0.06, 0.1 - 3 * n.dx}, {0.22, 0.22, 0.1}}, n.dx);
+  auto par = sph_test::parameters<S, 3>(n, 0, 0.4);
+  par.monitor.density_band = 0.5;
+  auto components = [&](auto shifting) {
+    return typename VerletSolver3<decltype(shifting)>::ComponentsType{sph::WendlandC2<S, 3>(n.h),
+                                                                      sph::Tait<S>(1000, n.c0),
+                                                                      sph_test::artificial(n),
+                                                                      {},
+                                                                      sph::Verlet<S, 3>(),
+                                                                      sph::DynamicBoundary<S>(1000),
+                                                                      {},
+                                                                      shifting};
+  };
+  VerletSolver3<SumsReadout> shifted(components(SumsReadout{n.h}), par, init);
+  VerletSolver3<sph::NoShifting> plain(components(sph::NoShifting{}), par, init);
+  REQUIRE(!shifted.step());
+  REQUIRE(!plain.step());
+  REQUIRE(shifted.counters().skin_sorts == 0);
+
+  const std::size_t nb = init.boundary.size();
+  std::vector<V3> x0(init.boundary.begin(), init.boundary.end());
+  x0.insert(x0.end(), init.fluid.begin(), init.fluid.end());
+  std::vector<S> rho0(nb, 1000);
+  rho0.insert(rho0.end(), init.fluid_density.begin(), init.fluid_density.end());
+  const sph::WendlandC2<S, 3> kernel(n.h);
+  const S R = kernel.support_radius(), mass = shifted.particle_mass();
+  double worst = 0, largest = 0;
+  const auto [fb, fe] = shifted.fluid_range();
+  for (std::size_t i = fb; i < fe; ++i) {
+    REQUIRE(shifted.id(i) == plain.id(i));
+    const std::size_t a = shifted.id(i);
+    V3 grad = V3::Zero();
+    S div = 0;
+    for (std::size_t b = 0; b < x0.size(); ++b) {
+      const V3 r = x0[a] - x0[b];
+      const S d = r.norm();
+      if (b == a || d >= R) continue;
+      const S fv = kernel.grad_factor(d) * mass / rho0[b];
+      grad += fv * r;
+      div -= fv * d * d;
+    }
+    const V3 expected = 1e-7 * V3(grad[0], grad[1], grad[2] + div);
+    const V3 got = shifted.position(i) - plain.position(i);
+    worst = std::max(worst, (got - expected).norm());
+    largest = std::max(largest, expected.norm());
+  }
+  MESSAGE("largest expected shift " << largest << " m, largest difference " << worst << " m");
+  CHECK(largest > 1e-6);
+  CHECK(worst <= 1e-9 * largest);
 }

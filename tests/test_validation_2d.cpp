@@ -442,7 +442,7 @@ TEST_CASE("validation 2D: Poiseuille flow with Fickian shifting matches the seri
   const S err = setup.series_error(solver, false);
   MESSAGE("Poiseuille with Fickian shifting, steady, dx = L/"
           << setup.n << ": max |v - v_series| / vmax = " << err << " ("
-          << solver.counters().shift_sorts << " extra sorts)");
+          << solver.counters().skin_sorts << " extra sorts)");
   CHECK(err <= 0.02);
   CHECK(solver.fluid_count() == std::size_t((setup.n - 1) * Shifted::columns));
 }

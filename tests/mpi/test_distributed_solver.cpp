@@ -114,7 +114,6 @@ void check_steps_bitwise(MakeComponents&& make, int steps, Variant variant = {})
   // the run's counters, reduced over the ranks
   CHECK(share.counters().interactions == whole.counters().interactions);
   CHECK(share.counters().closest_approach == whole.counters().closest_approach);
-  CHECK(share.counters().shift_sorts == whole.counters().shift_sorts);
   CHECK(share.counters().skin_sorts == whole.counters().skin_sorts);
   CHECK(same_exclusions(share.exclusions(), whole.exclusions()));
   if (band > 0) CHECK(whole.exclusions().size() > 0);

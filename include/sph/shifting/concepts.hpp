@@ -4,16 +4,17 @@
 /// every step, so that particles stay evenly spaced (Xu, Stansby & Laurence 2009; Lind, Xu,
 /// Stansby & Rogers 2012).
 ///
-/// A shifting law is pointwise physics: the solver's shifting pass sums, for each fluid
-/// particle a over all its neighbours b (fluid, boundary, mirror ghosts), the concentration
-/// gradient and the divergence of position (ShiftSums); the law turns these, the particle's
-/// speed and the step's dt into the displacement.
+/// A shifting law is pointwise physics: the solver's fluid pass sums, for each fluid particle a
+/// over all its neighbours b (fluid, boundary, mirror ghosts), the concentration gradient and
+/// the divergence of position (ShiftSums) at every rate evaluation; at the end of each step the
+/// law turns the sums of the step's last evaluation, the particle's speed and the step's dt
+/// into the displacement.
 #include <concepts>
 #include <sph/core/types.hpp>
 
 namespace sph {
 
-/// What the shifting pass sums for one fluid particle a, with V_b = m_b / rho_b and
+/// What the fluid pass sums for one fluid particle a, with V_b = m_b / rho_b and
 /// grad_a W_ab = r_ab (dW/dr) / r:
 /// - grad_c = sum_b V_b grad_a W_ab, the gradient of the particle concentration C (Lind et
 ///   al. 2012, Eq. 23 of the DualSPHysics guide); zero in an even lattice with full support;
@@ -25,7 +26,7 @@ struct ShiftSums {
   S div_r = 0;                           ///< divergence of position (dimensionless)
 };
 
-/// A shifting law in D dimensions whose sums the shifting pass computes: displacement(sums,
+/// A shifting law in D dimensions whose sums the fluid pass computes: displacement(sums,
 /// speed, dt) is the displacement of a fluid particle with these sums, moving at |v_a| = speed,
 /// after a step of dt; h() the smoothing length it was built with (checked against the
 /// solver's).

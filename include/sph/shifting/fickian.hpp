@@ -36,7 +36,7 @@ class FickianShifting {
  public:
   using scalar_type = S;                          ///< Scalar type of every term.
   static constexpr int dimension = D;             ///< Spatial dimension.
-  static constexpr bool enabled = true;           ///< The solver runs the shifting pass.
+  static constexpr bool enabled = true;           ///< The solver sums and shifts.
   static constexpr const char* name = "fickian";  ///< Short name of the component.
 
   /// Checks every parameter against its range (throws sph::invalid_argument naming it).

@@ -5,9 +5,9 @@
 
 namespace sph {
 
-/// Positions are what the integrator made them: no shifting pass, no arrays.
+/// Positions are what the integrator made them: no shifting sums, no arrays.
 struct NoShifting {
-  static constexpr bool enabled = false;       ///< No shifting pass.
+  static constexpr bool enabled = false;       ///< No shift, no shifting sums.
   static constexpr const char* name = "none";  ///< Short name of the component.
 };
 

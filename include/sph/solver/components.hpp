@@ -71,8 +71,8 @@ struct SolverCounters {
   double interactions = 0;           ///< candidate pairs within R visited by fluid particles
   double closest_approach = 1e30;    ///< smallest pair distance seen at a rate evaluation, / dx
   double closest_approach_time = 0;  ///< when it was seen [s]
-  long shift_sorts = 0;  ///< extra sorts after a shift took a particle beyond skin/2 of its cell
-  long skin_sorts = 0;   ///< extra sorts after a step took a particle beyond skin/2 of its cell
+  /// extra sorts after a step (with its shift) took a particle beyond skin/2 of its cell
+  long skin_sorts = 0;
 };
 
 }  // namespace sph

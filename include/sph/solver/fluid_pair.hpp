@@ -3,7 +3,8 @@
 /// The per-pair body of the fluid pass: what one fluid particle a sums over a buffer of packed
 /// neighbours b. Continuity (the seed paper's Eq. 6) and momentum with pressure, viscosity and
 /// SPS stress (Eqs. 8-13), the tensile, density diffusion and transport terms of the composed
-/// components, and the quantities the time step and the monitor need. The physics of each term
+/// components, the sums of particle shifting when it is composed (ShiftSums), and the quantities
+/// the time step and the monitor need. The physics of each term
 /// is the component's (viscosity.terms, tensile.pair_term, density.rate,
 /// transport.pair_weight); this file only sums them, in a loop the compiler vectorises.
 #include <algorithm>
@@ -23,6 +24,8 @@ struct FluidSums {
   S ax = 0, ay = 0, az = 0;
   S dr = 0;
   S xx = 0, xy = 0, xz = 0;  ///< transport sum
+  S cx = 0, cy = 0, cz = 0;  ///< shifting: sum_b grad_a W_ab / rho_b (times m: grad C)
+  S div = 0;                 ///< shifting: -sum_b r_ab . grad_a W_ab / rho_b (times m: div r)
   S mu_max = 0;              ///< max |h v_ab . r_ab / (r_ab^2 + eta^2)|, for dt_cv
   S r2_min = std::numeric_limits<S>::max();
   S pairs = 0;
@@ -79,6 +82,7 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
   constexpr bool uses_xsph = Store::has_xsph;
   constexpr bool uses_diffusion = Comp::density_type::diffuses;
   constexpr bool uses_tensile = Comp::tensile_type::enabled;
+  constexpr bool uses_shifting = Comp::shifting_type::enabled;
   const S vxi = s.v[0][i], vyi = s.v[1][i], vzi = D == 3 ? s.v[D - 1][i] : S(0);
   const S rhoi = s.rho[i], pri = s.pr[i];
   std::array<S, tau_size> taui{};
@@ -98,9 +102,10 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
   const S* srho = src.rho;
   const S* spr = src.pr;
   S ax = 0, ay = 0, az = 0, dr = 0, xx = 0, xy = 0, xz = 0, mu_max = 0, pairs = 0;
+  S cx = 0, cy = 0, cz = 0, div = 0;
   S r2_min = std::numeric_limits<S>::max();
-#pragma omp simd reduction(+ : ax, ay, az, dr, xx, xy, xz, pairs) reduction(max : mu_max) \
-    reduction(min : r2_min)
+#pragma omp simd reduction(+ : ax, ay, az, dr, xx, xy, xz, pairs, cx, cy, cz, div) \
+    reduction(max : mu_max) reduction(min : r2_min)
   for (int k = 0; k < buf.n; ++k) {
     // (a 64-bit index: GCC gathers with two vgatherqps per 16 lanes; the 32-bit index's single
     // vgatherdps measured 7 % slower on this Zen 4 machine, docs/performance.md)
@@ -157,6 +162,14 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
       xy -= weight * vy;
       xz -= weight * vz;
     }
+    if constexpr (uses_shifting) {
+      // every neighbour counts, walls and mirror ghosts as fluid (shifting/concepts.hpp)
+      const S fv = fac / rhoj;
+      cx += fv * rx;
+      cy += fv * ry;
+      if constexpr (D == 3) cz += fv * rz;
+      div -= fv * r2;
+    }
     mu_max = std::max(mu_max, std::abs(h * vr / (r2 + eta2)));
     const bool other = j != i && j < ghost0;  // a particle, not itself or a mirror image
     r2_min = std::min(r2_min, other ? r2 : std::numeric_limits<S>::max());
@@ -169,6 +182,10 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
   out.xx += xx;
   out.xy += xy;
   out.xz += xz;
+  out.cx += cx;
+  out.cy += cy;
+  out.cz += cz;
+  out.div += div;
   out.mu_max = std::max(out.mu_max, mu_max);
   out.r2_min = std::min(out.r2_min, r2_min);
   out.pairs += pairs;

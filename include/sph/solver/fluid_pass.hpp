@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// The fluid pass: accelerations, density rates and transport (drift) velocities of every
-/// fluid particle, and the maxima the time step and the monitor need. The loop driver; the
+/// fluid particle, its shifting sums when shifting is composed, and the maxima the time step
+/// and the monitor need. The loop driver; the
 /// per-pair body is fluid_pair.hpp.
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,8 @@ struct FluidPassResult {
   double pairs = 0;                          ///< pairs within R visited
 };
 
-/// Runs the fluid pass over s with components c; writes s.a, s.drho (and s.drift).
+/// Runs the fluid pass over s with components c; writes s.a, s.drho (and s.drift, and
+/// s.shift_sums by fluid index).
 /// R: interaction radius; mass: particle mass; h: smoothing length; g: gravity.
 template <class Comp, class Store, std::floating_point S, int D>
 FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass, S h,
@@ -34,6 +36,9 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
   FluidPassResult<S> result;
   const std::ptrdiff_t nc = std::ptrdiff_t(s.fluid_cells.size());
   const S r2max = R * R;
+  if constexpr (Store::has_shifting) {
+    for (auto& c : s.shift_sums) c.resize(s.nf);
+  }
 #pragma omp parallel
   {
     S t_amax2 = 0, t_mu = 0, t_v2 = 0, t_r2 = std::numeric_limits<S>::max();
@@ -82,6 +87,12 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
           s.drift[0][i] = t.drift(s.v[0][i], mass, sums.xx);
           s.drift[1][i] = t.drift(s.v[1][i], mass, sums.xy);
           if constexpr (D == 3) s.drift[2][i] = t.drift(s.v[2][i], mass, sums.xz);
+        }
+        if constexpr (Store::has_shifting) {
+          s.shift_sums[0][k] = mass * sums.cx;
+          s.shift_sums[1][k] = mass * sums.cy;
+          if constexpr (D == 3) s.shift_sums[2][k] = mass * sums.cz;
+          s.shift_sums[D][k] = mass * sums.div;
         }
         t_amax2 = std::max(t_amax2, acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
         t_mu = std::max(t_mu, sums.mu_max);

@@ -7,7 +7,8 @@
 /// [nb + nf, nb + nf + ng); each group is ordered by cell of a uniform grid of edge >= R + skin
 /// (a stable counting sort, O(N)), so that the neighbours of a particle are nine (3D)
 /// contiguous runs of memory that the compiler vectorises. A composition pays only for the
-/// arrays it uses: the XSPH drift velocity and the SPS stress exist only when composed.
+/// arrays it uses: the XSPH drift velocity, the SPS stress and the shifting sums exist only
+/// when composed.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -39,14 +40,16 @@ constexpr std::pair<int, int> symmetric_index(int k) {
 }
 
 /// The particle arrays of a solver. Xsph: the drift velocity is stored; Sps: the SPS stress
-/// (divided by rho^2, as the momentum equation uses it) is stored.
-template <std::floating_point S, int D, bool Xsph, bool Sps>
+/// (divided by rho^2, as the momentum equation uses it) is stored; Shift: the shifting sums of
+/// the last rate evaluation are stored.
+template <std::floating_point S, int D, bool Xsph, bool Sps, bool Shift>
 struct ParticleStore {
   using Vector = Vec<S, D>;
   using Components = std::array<std::vector<S>, D>;
   static constexpr int tau_size = symmetric_size<D>;
-  static constexpr bool has_xsph = Xsph;  ///< the drift velocity is stored
-  static constexpr bool has_sps = Sps;    ///< the SPS stress is stored
+  static constexpr bool has_xsph = Xsph;       ///< the drift velocity is stored
+  static constexpr bool has_sps = Sps;         ///< the SPS stress is stored
+  static constexpr bool has_shifting = Shift;  ///< the shifting sums are stored
 
   std::size_t nb = 0;  ///< boundary particles
   std::size_t nf = 0;  ///< fluid particles
@@ -58,6 +61,11 @@ struct ParticleStore {
   std::vector<std::uint32_t> id;  ///< the index each particle had at construction
   [[no_unique_address]] std::conditional_t<Xsph, Components, Empty> drift;
   [[no_unique_address]] std::conditional_t<Sps, std::array<std::vector<S>, tau_size>, Empty> tau;
+  /// The fluid's ShiftSums of the last rate evaluation, by fluid index (from nb): grad C along
+  /// each axis, then div r. Written by every evaluation and read at the end of its step, before
+  /// any sort, so they are not reordered with the particles.
+  [[no_unique_address]] std::conditional_t<Shift, std::array<std::vector<S>, D + 1>, Empty>
+      shift_sums;
 
   /// Boundary particles: the vector to each one's ghost node (InitialParticles::
   /// boundary_ghost_offset); empty unless the boundary interpolates its density.
@@ -234,6 +242,9 @@ struct ParticleStore {
     }
     if constexpr (Sps) {
       for (const auto& c : tau) add(c);
+    }
+    if constexpr (Shift) {
+      for (const auto& c : shift_sums) add(c);
     }
     add(ghost_source);
     for (const auto* bins : {&fluid_bins, &boundary_bins, &ghost_bins}) {

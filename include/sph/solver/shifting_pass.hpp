@@ -1,85 +1,36 @@
 #pragma once
 /// \file
-/// The shifting pass: the concentration gradient and the divergence of position of every fluid
-/// particle, summed over its fluid, boundary and ghost neighbours (ShiftSums), turned into a
-/// displacement by the shifting law and added to the positions. The loop is here; the law is
-/// the shifting component's (ShiftingLaw::displacement).
-#include <algorithm>
-#include <array>
+/// Particle shifting at the end of a step: each fluid particle's concentration gradient and
+/// divergence of position (ShiftSums) come from the step's last rate evaluation, which sums them
+/// over the fluid, boundary and ghost neighbours it gathers anyway (fluid_pair.hpp), and the
+/// shifting law turns them into a displacement added to the position here. The law is the
+/// shifting component's (ShiftingLaw::displacement). Also the checks of the positions a sort
+/// needs.
 #include <cmath>
 #include <cstddef>
-#include <sph/neighbour/cell_grid.hpp>
 #include <sph/shifting/concepts.hpp>
-#include <sph/solver/pair_loop.hpp>
-#include <vector>
 
 namespace sph::detail {
 
-/// Adds to sums the terms of the packed neighbours in buf: V_b grad_a W_ab and
-/// -V_b r_ab . grad_a W_ab, with V_b = mass / rho_b.
-template <class Kernel, std::floating_point S, int D>
-inline void shift_pair_sums(const Kernel& kernel, const S* rho, S mass,
-                            const NeighbourBuffer<S>& buf, ShiftSums<S, D>& sums) {
-  S gx = 0, gy = 0, gz = 0, div = 0;
-#pragma omp simd reduction(+ : gx, gy, gz, div)
-  for (int k = 0; k < buf.n; ++k) {
-    const S fv = kernel.grad_factor(std::sqrt(buf.r2[k])) * mass / rho[buf.j[k]];
-    gx += fv * buf.rx[k];
-    gy += fv * buf.ry[k];
-    gz += fv * buf.rz[k];
-    div -= fv * buf.r2[k];
-  }
-  sums.grad_c[0] += gx;
-  sums.grad_c[1] += gy;
-  if constexpr (D == 3) sums.grad_c[2] += gz;
-  sums.div_r += div;
-}
-
-/// Computes the displacement of every fluid particle of s from its velocity and dt (into
-/// shift, one array per axis, resized to the fluid count), then adds it to the positions.
-/// Positions must be within skin/2 of where the last sort put them. R: interaction radius;
-/// mass: particle mass.
-template <class Shifting, class Kernel, class Store, std::floating_point S, int D>
-void shifting_pass(const Shifting& shifting, const Kernel& kernel, Store& s,
-                   const CellGrid<S, D>& grid, S R, S mass, S dt,
-                   std::array<std::vector<S>, std::size_t(D)>& shift) {
-  const std::size_t nb = s.nb, nf = s.nf, ghost0 = s.nb + s.nf;
-  for (auto& c : shift) c.resize(nf);
-  const S r2max = R * R;
-  const S* sx = s.x[0].data();
-  const S* sy = s.x[1].data();
-  const S* sz = s.x[D - 1].data();
-  const S* rho = s.rho.data();
-  parallel_over_cells<S>(s.fluid_cells, [&](std::size_t cell, NeighbourBuffer<S>* buf) {
-    Runs<S, D> runs;
-    const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
-    for (std::size_t k = s.fluid_bins.begin(cell); k < s.fluid_bins.end(cell); ++k) {
-      const std::size_t i = nb + k;
-      ShiftSums<S, D> sums;
-      buf->n = 0;
-      auto flush = [&] {
-        shift_pair_sums(kernel, rho, mass, *buf, sums);
-        buf->n = 0;
-      };
-      for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
-        gather_within<S, D>(xi, yi, zi, sx, sy, sz, nb + run.fb, nb + run.fe, r2max, *buf, flush);
-        gather_within<S, D>(xi, yi, zi, sx, sy, sz, ghost0 + run.gb, ghost0 + run.ge, r2max, *buf,
-                            flush);
-        gather_within<S, D>(xi, yi, zi, sx, sy, sz, run.bb, run.be, r2max, *buf, flush);
-      });
-      flush();
-      S v2 = 0;
-      for (int d = 0; d < D; ++d) v2 += s.v[std::size_t(d)][i] * s.v[std::size_t(d)][i];
-      const Vec<S, D> dr = shifting.displacement(sums, std::sqrt(v2), dt);
-      for (int d = 0; d < D; ++d) shift[std::size_t(d)][k] = dr[d];
-    }
-  });
-  const std::ptrdiff_t n = std::ptrdiff_t(nf);
+/// Adds to every fluid position of s the displacement of the shifting law from its sums
+/// (s.shift_sums, of the last rate evaluation), its speed |v| now and the step dt.
+template <class Shifting, class Store, std::floating_point S>
+void apply_shifting(const Shifting& shifting, Store& s, S dt) {
+  constexpr int D = int(Store::Vector::RowsAtCompileTime);
+  const std::size_t nb = s.nb;
+  const std::ptrdiff_t n = std::ptrdiff_t(s.nf);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const std::size_t i = nb + std::size_t(k);
+    ShiftSums<S, D> sums;
+    S v2 = 0;
     for (std::size_t d = 0; d < std::size_t(D); ++d) {
-      s.x[d][nb + std::size_t(k)] += shift[d][std::size_t(k)];
+      sums.grad_c[int(d)] = s.shift_sums[d][std::size_t(k)];
+      v2 += s.v[d][i] * s.v[d][i];
     }
+    sums.div_r = s.shift_sums[std::size_t(D)][std::size_t(k)];
+    const Vec<S, D> dr = shifting.displacement(sums, std::sqrt(v2), dt);
+    for (std::size_t d = 0; d < std::size_t(D); ++d) s.x[d][i] += dr[int(d)];
   }
 }
 

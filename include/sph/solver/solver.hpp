@@ -78,7 +78,7 @@ requires(D == 2 || D == 3) class Solver {
   static constexpr bool uses_xsph = TransportT::enabled;  ///< XSPH drift velocity and arrays.
   static constexpr bool uses_diffusion =
       DensityT::diffuses;  ///< Density diffusion in the pair loop.
-  static constexpr bool uses_shifting = ShiftingT::enabled;  ///< Shifting pass after each step.
+  static constexpr bool uses_shifting = ShiftingT::enabled;  ///< A shift after each step.
   /// Boundary densities from ghost nodes (an InterpolatingBoundary such as mDBC).
   static constexpr bool uses_ghost_nodes = detail::interpolates_density<BoundaryT>;
   static constexpr int tau_size = detail::symmetric_size<D>;  ///< Independent components of tau.
@@ -281,12 +281,11 @@ requires(D == 2 || D == 3) class Solver {
   /// integrator, plus the cell arrays, divided by the particle count.
   double bytes_per_particle() const {
     std::size_t bytes = c_.integrator.storage_bytes() + s_.bytes();
-    for (const auto& c : shift_) bytes += c.capacity() * sizeof(S);
     return size() == 0 ? 0.0 : double(bytes) / double(size());
   }
 
  private:
-  using Store = detail::ParticleStore<S, D, uses_xsph, uses_sps>;
+  using Store = detail::ParticleStore<S, D, uses_xsph, uses_sps, uses_shifting>;
 
   /// What a checkpoint must match: scalar, dimension, composition, and the parameters that
   /// fix the particle set and the grid.
@@ -328,12 +327,10 @@ requires(D == 2 || D == 3) class Solver {
   /// (solver_step.hpp)
   void sort_fluid();
 
-  /// Shifts the fluid particles (shifting_pass.hpp) after a step of dt, unless a particle's
-  /// position is not finite (the monitor stops the run then). Where the shift takes a particle
-  /// beyond skin/2 of its last sort, the fluid is sorted again, so that the filter pass and the
-  /// probes see valid lists: a shift is never a reason to stop. Distributed, both decisions are
-  /// every rank's.
-  /// (solver_step.hpp)
+  /// Shifts the fluid particles at the end of a step of dt by the shifting law's displacement
+  /// from the sums of the step's last rate evaluation (shifting_pass.hpp), as DualSPHysics
+  /// computes its shift in the corrector's interaction; step() then sorts again where the step
+  /// and the shift together took a particle beyond skin/2. (solver_step.hpp)
   void shift_particles(S dt) requires(ShiftingT::enabled);
 
   /// Keeps what the fluid pass found for the time step and the monitor; closest_r2: the
@@ -358,8 +355,6 @@ requires(D == 2 || D == 3) class Solver {
   std::vector<Exclusion> exclusions_;
   std::vector<Exclusion> excluded_scratch_;
   std::vector<std::size_t> marked_scratch_;
-  /// The last shifting pass's displacements (empty without shifting).
-  std::array<std::vector<S>, D> shift_;
   detail::TimeStepLimits<S> limits_;
   S closest_r2_ = std::numeric_limits<S>::max();
   std::size_t closest_particle_ = 0;

@@ -1,9 +1,8 @@
 #pragma once
 /// \file
 /// How a Solver takes a step (solver.hpp declares and documents the members): the rate
-/// evaluation with its passes in order, the step with the neighbour-list rebuilds it may need,
-/// the shifting after it and the periodic density filter, and the cell sort every one of these
-/// relies on.
+/// evaluation with its passes in order, the step with its shift and the neighbour-list rebuilds
+/// it may need, the periodic density filter, and the cell sort every one of these relies on.
 #include <chrono>
 #include <optional>
 #include <sph/core/thread_governor.hpp>
@@ -76,17 +75,17 @@ requires(D == 2 ||
   stale_lists_.reset();
   const S dt = c_.integrator.step(*this);
   bound_boundary_density();
+  if constexpr (uses_shifting) shift_particles(dt);
   // the halo's copies took the step with incomplete sums: they are set to their owners' state
   if constexpr (distributed) part_.refresh_halo(s_);
-  // A particle that moved beyond skin/2 in the step leaves the lists short of its neighbours
-  // for what follows (shifting, the filter, probes): they are built again, and the step,
+  // A particle that moved beyond skin/2 in the step (or its shift) leaves the lists short of
+  // its neighbours for what follows (the filter, probes): they are built again, and the step,
   // whose evaluations saw valid lists, stands.
   if (!on_every_rank(detail::within_moves(s_, skin_ * skin_ / 4)) &&
       on_every_rank(detail::finite_positions(s_))) {
     ++counters_.skin_sorts;
     sort_fluid();
   }
-  if constexpr (uses_shifting) shift_particles(dt);
   last_dt_ = dt;
   time_ += double(dt);
   ++counters_.steps;
@@ -142,16 +141,7 @@ requires(D == 2 ||
          D == 3) void Solver<S, D, KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT,
                              TransportT, ShiftingT, TensileT,
                              PartitionT>::shift_particles(S dt) requires(ShiftingT::enabled) {
-  const S limit2 = skin_ * skin_ / 4;
-  if (!on_every_rank(detail::within_moves(s_, limit2))) return;
-  detail::shifting_pass(c_.shifting, c_.kernel, s_, grid_, radius_, mass_, dt, shift_);
-  // the halo's copies were shifted by stale values: they are set to their owners' shift
-  if constexpr (distributed) part_.refresh_halo(s_);
-  if (!on_every_rank(detail::within_moves(s_, limit2)) &&
-      on_every_rank(detail::finite_positions(s_))) {
-    ++counters_.shift_sorts;
-    sort_fluid();
-  }
+  detail::apply_shifting(c_.shifting, s_, dt);
 }
 /// \endcond
 
