@@ -4,9 +4,9 @@
 /// neighbours b. Continuity (the seed paper's Eq. 6) and momentum with pressure, viscosity and
 /// SPS stress (Eqs. 8-13), the tensile, density diffusion and transport terms of the composed
 /// components, the sums of particle shifting when it is composed (ShiftSums), and the quantities
-/// the time step and the monitor need. The physics of each term
-/// is the component's (viscosity.terms, tensile.pair_term, density.rate,
-/// transport.pair_weight); this file only sums them, in a loop the compiler vectorises.
+/// the time step and the monitor need. The physics of each term is the component's
+/// (viscosity.terms, tensile.pair_term, density.rate, transport.pair_weight); this file only sums
+/// them, in a loop the compiler vectorises.
 #include <algorithm>
 #include <array>
 #include <cmath>

@@ -2,8 +2,7 @@
 /// \file
 /// The fluid pass: accelerations, density rates and transport (drift) velocities of every
 /// fluid particle, its shifting sums when shifting is composed, and the maxima the time step
-/// and the monitor need. The loop driver; the
-/// per-pair body is fluid_pair.hpp.
+/// and the monitor need. The loop driver; the per-pair body is fluid_pair.hpp.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
