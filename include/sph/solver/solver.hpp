@@ -327,12 +327,6 @@ requires(D == 2 || D == 3) class Solver {
   /// (solver_step.hpp)
   void sort_fluid();
 
-  /// Shifts the fluid particles at the end of a step of dt by the shifting law's displacement
-  /// from the sums of the step's last rate evaluation (shifting_pass.hpp), as DualSPHysics
-  /// computes its shift in the corrector's interaction; step() then sorts again where the step
-  /// and the shift together took a particle beyond skin/2. (solver_step.hpp)
-  void shift_particles(S dt) requires(ShiftingT::enabled);
-
   /// Keeps what the fluid pass found for the time step and the monitor; closest_r2: the
   /// smallest pair distance^2 of the whole run (in a distributed run, over every rank).
   /// (solver_monitor.hpp)

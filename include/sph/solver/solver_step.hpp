@@ -75,7 +75,8 @@ requires(D == 2 ||
   stale_lists_.reset();
   const S dt = c_.integrator.step(*this);
   bound_boundary_density();
-  if constexpr (uses_shifting) shift_particles(dt);
+  // the shift from the sums of the step's last rate evaluation (as DualSPHysics' corrector)
+  if constexpr (uses_shifting) detail::apply_shifting(c_.shifting, s_, dt);
   // the halo's copies took the step with incomplete sums: they are set to their owners' state
   if constexpr (distributed) part_.refresh_halo(s_);
   // A particle that moved beyond skin/2 in the step (or its shift) leaves the lists short of
@@ -133,16 +134,6 @@ requires(D == 2 ||
   plane_.rebuild_ghosts(s_, grid_, radius_ + skin_);
 }
 
-template <std::floating_point S, int D, KernelFor<S, D> KernelT, EquationOfState EosT,
-          ViscosityFor<D> ViscosityT, DensityTreatmentFor<D> DensityT,
-          IntegratorFor<S, D> IntegratorT, BoundaryFor<D> BoundaryT, TransportCorrection TransportT,
-          ParticleShifting<D> ShiftingT, TensileTreatment TensileT, class PartitionT>
-requires(D == 2 ||
-         D == 3) void Solver<S, D, KernelT, EosT, ViscosityT, DensityT, IntegratorT, BoundaryT,
-                             TransportT, ShiftingT, TensileT,
-                             PartitionT>::shift_particles(S dt) requires(ShiftingT::enabled) {
-  detail::apply_shifting(c_.shifting, s_, dt);
-}
 /// \endcond
 
 }  // namespace sph
