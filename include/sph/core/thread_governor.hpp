@@ -21,22 +21,16 @@
 namespace sph::detail {
 
 /// Chooses between the full team (the OpenMP default the solver was built under) and one
-/// thread. Steady phases of `interval` steps alternate with probes on the other choice; a probe
-/// compares its mean step time with that of as many steps just before it, and switches when it is
-/// at least 5 % lower (switch_ratio): on a shared machine the team may lose by only 10-15 %, and
-/// one thread then must win. A probe that misses the ratio by less than
-/// `near_margin` is inconclusive under the scheduler's noise: it is repeated after the same
-/// interval over twice as many steps (up to max_window). Any other probe that does not switch
-/// doubles the interval (up to `max_interval`), so that on a quiet machine the probes cost a
-/// fraction of a percent.
+/// thread. Steady phases of `interval` steps alternate with probes of `window` steps on the
+/// other choice; a probe whose mean step time is below `switch_ratio` times that of the window
+/// before it switches, otherwise the interval doubles (up to `max_interval`), so that on a quiet
+/// machine the probes cost a fraction of a percent.
 class ThreadGovernor {
  public:
-  static constexpr int first_window = 3;      ///< steps of a first probe
-  static constexpr int max_window = 24;       ///< steps of a probe repeated after inconclusive ones
-  static constexpr long first_interval = 64;  ///< steps before the first probe, and after a switch
-  static constexpr long max_interval = 2048;  ///< longest time between probes [steps]
-  static constexpr double switch_ratio = 0.95;  ///< a probe must be 5 % faster to switch
-  static constexpr double near_margin = 0.1;    ///< a probe within this above it: inconclusive
+  static constexpr int window = 3;             ///< steps per probe, and steps it is compared with
+  static constexpr long first_interval = 64;   ///< steps before the first probe, and after a switch
+  static constexpr long max_interval = 2048;   ///< longest time between probes [steps]
+  static constexpr double switch_ratio = 0.9;  ///< a probe must be 10 % faster to switch
 
   /// team: the full team size (1 or less: nothing to choose, the governor stays off).
   explicit ThreadGovernor(int team = 1) : team_(std::max(team, 1)), current_(team_) {}
@@ -52,26 +46,22 @@ class ThreadGovernor {
     if (team_ == 1 || !comparable) return;
     if (probing_) {
       probe_sum_ += seconds;
-      if (++probe_count_ < window_) return;
+      if (++probe_count_ < window) return;
       probing_ = false;
-      const double ratio = probe_sum_ / recent_sum();
-      if (ratio < switch_ratio) {
+      const bool faster = probe_sum_ < switch_ratio * recent_sum();
+      if (faster) {
         current_ = other();
         interval_ = first_interval;
-        window_ = first_window;
-      } else if (ratio < switch_ratio + near_margin && window_ < max_window) {
-        window_ = std::min(2 * window_, max_window);
       } else {
         interval_ = std::min(2 * interval_, max_interval);
-        window_ = first_window;
       }
       since_probe_ = 0;
       filled_ = 0;
       return;
     }
-    recent_[std::size_t(filled_ % max_window)] = seconds;
+    recent_[std::size_t(filled_ % window)] = seconds;
     ++filled_;
-    if (++since_probe_ >= interval_ && filled_ >= window_) {
+    if (++since_probe_ >= interval_ && filled_ >= window) {
       probing_ = true;
       probe_sum_ = 0;
       probe_count_ = 0;
@@ -80,10 +70,9 @@ class ThreadGovernor {
 
  private:
   int other() const { return current_ == team_ ? 1 : team_; }
-  /// The sum of the last window_ step times before the probe.
   double recent_sum() const {
     double sum = 0;
-    for (long k = filled_ - window_; k < filled_; ++k) sum += recent_[std::size_t(k % max_window)];
+    for (const double s : recent_) sum += s;
     return sum;
   }
 
@@ -91,10 +80,9 @@ class ThreadGovernor {
   int current_;
   bool probing_ = false;
   long interval_ = first_interval;
-  int window_ = first_window;
   long since_probe_ = 0;
   long filled_ = 0;
-  double recent_[max_window] = {};
+  double recent_[window] = {};
   double probe_sum_ = 0;
   int probe_count_ = 0;
 };
