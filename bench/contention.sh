@@ -3,13 +3,15 @@
 # shell loop that never sleeps), for one or two builds side by side in one run:
 #   bench/contention.sh [BINARY ...]     # default build/examples/dambreak/sph-dambreak
 # e.g. bench/contention.sh /tmp/old/sph-dambreak build/examples/dambreak/sph-dambreak
-# Prints particle-steps per second (run.json) of MARIN case 9, dx 0.04, --half, 600 steps.
+# Prints particle-steps per second (run.json) of MARIN case 9, dx 0.04, --half, 600 steps
+# (CONTENTION_STEPS=N for N: on a fast processor 600 steps take a few seconds, too few to
+# compare runs beside the busy process).
 # Run it on an otherwise quiet machine: it adds the one competing process itself.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 BINARIES=("$@")
 [[ ${#BINARIES[@]} -gt 0 ]] || BINARIES=(build/examples/dambreak/sph-dambreak)
-ARGS=(--case 9 --dx 0.04 --half --max-steps 600 --no-progress)
+ARGS=(--case 9 --dx 0.04 --half --max-steps "${CONTENTION_STEPS:-600}" --no-progress)
 TMP="$(mktemp -d)"
 busy_pid=""
 cleanup() {

@@ -1,10 +1,13 @@
 /// Particle shifting (FickianShifting, the shifting pass): the law's pointwise terms, a
-/// perturbed lattice that relaxes, and a free surface that shifting leaves where it is.
+/// perturbed lattice that relaxes, a free surface that shifting leaves where it is, and the
+/// fluid pass's shift sums against brute force, taken from the last rate evaluation of a step.
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <sph/sph.hpp>
+#include <utility>
 #include <vector>
 
 #include "solver_test_support.hpp"
@@ -173,42 +176,76 @@ struct SumsReadout {
   }
 };
 
-template <class Shifting>
-using VerletSolver3 =
-    sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, sph::ArtificialViscosity<S>,
-                sph::NoDensityTreatment, sph::Verlet<S, 3>, sph::DynamicBoundary<S>, sph::NoXsph,
-                Shifting>;
+template <class Shifting, class Integrator = sph::Verlet<S, 3>>
+using Solver3 = sph::Solver<S, 3, sph::WendlandC2<S, 3>, sph::Tait<S>, sph::ArtificialViscosity<S>,
+                            sph::NoDensityTreatment, Integrator, sph::DynamicBoundary<S>,
+                            sph::NoXsph, Shifting>;
 
-}  // namespace
+/// An integrator with two rate evaluations that leaves the state as it found it: the first
+/// evaluation with every moving particle displaced by `offset` times a smooth field of its
+/// position, the last with the positions restored. A shift must take the sums of the last.
+struct TwoLooks {
+  static constexpr int evaluations_per_step = 2;
+  S offset = 0;
+  template <class Sys>
+  S step(Sys& sys) {
+    const auto [b, e] = sys.moving();
+    std::vector<S> saved[3];
+    for (int d = 0; d < 3; ++d) saved[d].assign(sys.x(d) + b, sys.x(d) + e);
+    for (std::size_t i = b; i < e; ++i) {
+      const S phase = 40 * (sys.x(0)[i] + 2 * sys.x(1)[i] + 3 * sys.x(2)[i]);
+      for (int d = 0; d < 3; ++d) sys.x(d)[i] += offset * std::sin(phase + d);
+    }
+    sys.evaluate_rates();
+    for (int d = 0; d < 3; ++d) std::copy(saved[d].begin(), saved[d].end(), sys.x(d) + b);
+    sys.evaluate_rates();
+    return sys.time_step();  // a dt for the monitor: nothing was advanced by it
+  }
+  void reorder(std::span<const std::uint32_t>) {}
+  std::size_t storage_bytes() const { return 0; }
+};
 
-// The shifting sums come from the last rate evaluation of a step, Verlet's only one, at the
-// positions and densities the step started from: each fluid particle's sums, read back through
-// its shift, against a brute-force sum over every particle (fluid and wall) within 2h. A 3D
-// block with every particle moved by up to 0.3 dx, densities within 2 % of rho0, on three wall
-// layers, so that surfaces, corners and walls all contribute.
-TEST_CASE("shifting: the fluid pass's shift sums match brute force pair by pair (3D)") {
-  using V3 = sph::Vec<S, 3>;
-  const Numbers<S> n;
+/// The block of the brute-force test below: 8^3 fluid particles moved by up to 0.3 dx,
+/// densities within 2 % of rho0, on three wall layers.
+sph::InitialParticles<S, 3> sums_block(const Numbers<S>& n) {
   auto init = sph_test::random_block<S, 3>(n, 8, 0.1, 0.3, 0.5, 0.02, 11);
   init.boundary =
       sph::fill_box(sph::Box<S, 3>{{0.06, 0.06, 0.1 - 3 * n.dx}, {0.22, 0.22, 0.1}}, n.dx);
+  return init;
+}
+
+template <class Solver, class Shifting, class Integrator>
+typename Solver::ComponentsType sums_components(const Numbers<S>& n, Shifting shifting,
+                                                Integrator integrator) {
+  return {sph::WendlandC2<S, 3>(n.h),
+          sph::Tait<S>(1000, n.c0),
+          sph_test::artificial(n),
+          {},
+          integrator,
+          sph::DynamicBoundary<S>(1000),
+          {},
+          shifting};
+}
+
+/// Steps a solver with the SumsReadout law and one without shifting once from sums_block with
+/// integrator, and checks each fluid particle's shift (the difference of the two) against the
+/// SumsReadout shift of the brute-force sums over every particle within 2h at the block's
+/// initial positions and densities: within 1e-9 of the largest, which must be above 1e-6 m.
+template <class Integrator>
+void check_shift_readout(const Integrator& integrator) {
+  using V3 = sph::Vec<S, 3>;
+  using Shifted = Solver3<SumsReadout, Integrator>;
+  using Plain = Solver3<sph::NoShifting, Integrator>;
+  const Numbers<S> n;
+  const auto init = sums_block(n);
   auto par = sph_test::parameters<S, 3>(n, 0, 0.4);
   par.monitor.density_band = 0.5;
-  auto components = [&](auto shifting) {
-    return typename VerletSolver3<decltype(shifting)>::ComponentsType{sph::WendlandC2<S, 3>(n.h),
-                                                                      sph::Tait<S>(1000, n.c0),
-                                                                      sph_test::artificial(n),
-                                                                      {},
-                                                                      sph::Verlet<S, 3>(),
-                                                                      sph::DynamicBoundary<S>(1000),
-                                                                      {},
-                                                                      shifting};
-  };
-  VerletSolver3<SumsReadout> shifted(components(SumsReadout{n.h}), par, init);
-  VerletSolver3<sph::NoShifting> plain(components(sph::NoShifting{}), par, init);
+  Shifted shifted(sums_components<Shifted>(n, SumsReadout{n.h}, integrator), par, init);
+  Plain plain(sums_components<Plain>(n, sph::NoShifting{}, integrator), par, init);
   REQUIRE(!shifted.step());
   REQUIRE(!plain.step());
   REQUIRE(shifted.counters().skin_sorts == 0);
+  REQUIRE(shifted.counters().evaluations == Integrator::evaluations_per_step);
 
   const std::size_t nb = init.boundary.size();
   std::vector<V3> x0(init.boundary.begin(), init.boundary.end());
@@ -240,4 +277,23 @@ TEST_CASE("shifting: the fluid pass's shift sums match brute force pair by pair 
   MESSAGE("largest expected shift " << largest << " m, largest difference " << worst << " m");
   CHECK(largest > 1e-6);
   CHECK(worst <= 1e-9 * largest);
+}
+
+}  // namespace
+
+// The shifting sums come from the last rate evaluation of a step, Verlet's only one, at the
+// positions and densities the step started from: each fluid particle's sums, read back through
+// its shift, against a brute-force sum over every particle (fluid and wall) within 2h. A 3D
+// block with every particle moved by up to 0.3 dx, densities within 2 % of rho0, on three wall
+// layers, so that surfaces, corners and walls all contribute.
+TEST_CASE("shifting: the fluid pass's shift sums match brute force pair by pair (3D)") {
+  check_shift_readout(sph::Verlet<S, 3>());
+}
+
+// With two rate evaluations in a step (as the symplectic and predictor-corrector integrators
+// have), the shift takes the sums of the last: TwoLooks evaluates first at displaced positions,
+// last at the initial ones, so the shift must read the brute-force sums there; the sums of the
+// first evaluation, or none, would not.
+TEST_CASE("shifting: with two rate evaluations a step shifts by the sums of the last") {
+  check_shift_readout(TwoLooks{.offset = S(0.2 * Numbers<S>{}.dx)});
 }
