@@ -1,13 +1,21 @@
 /// The thread governor (core/thread_governor.hpp): fed measured step times, it moves to one
 /// thread when the team is slower, stays on the team when the team is faster (probing ever more
-/// rarely), ignores steps it is told are not comparable; and a solver that adapts its threads
-/// gives the same results, bit for bit, as one that does not.
+/// rarely), ignores steps it is told are not comparable; a solver that adapts its threads
+/// gives the same results, bit for bit, as one that does not; and one that does not adapt runs
+/// on the whole team.
 #include <doctest/doctest.h>
 
+#include <cstddef>
+#include <cstdint>
+#include <span>
 #include <sph/core/thread_governor.hpp>
 #include <sph/sph.hpp>
 
 #include "solver_test_support.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace {
 using namespace sph_test;
@@ -90,6 +98,49 @@ TEST_CASE("thread governor: a solver that adapts its threads gives the same resu
     same = adapting.position(i) == fixed.position(i) && adapting.density(i) == fixed.density(i);
   }
   CHECK(same);
+}
+
+/// An integrator that evaluates the rates once, moves nothing, and records the OpenMP team size
+/// a parallel loop of its step would get.
+struct TeamProbe {
+  static constexpr int evaluations_per_step = 1;
+  int* seen = nullptr;
+  template <class Sys>
+  double step(Sys& sys) {
+    sys.evaluate_rates();
+    *seen = sph::detail::available_threads();
+    return sys.time_step();
+  }
+  void reorder(std::span<const std::uint32_t>) {}
+  std::size_t storage_bytes() const { return 0; }
+};
+
+// SolverParameters::adapt_threads = false promises the full team; up to 2026-12-24 it ran every
+// step on one thread.
+TEST_CASE("thread governor: a solver that does not adapt its threads runs on the whole team") {
+#ifdef _OPENMP
+  using S = double;
+  using Sol = SolverOf<S, 2, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, TeamProbe>;
+  const Numbers<S> n;
+  sph::InitialParticles<S, 2> init;
+  init.fluid = sph::fill_box(sph::Box<S, 2>{{0.02, 0.02}, {0.2, 0.3}}, n.dx);
+  init.boundary = sph::tank_walls(sph::Box<S, 2>{{0, 0}, {0.6, 0.5}}, n.dx, 3, true);
+  auto par = parameters<S, 2>(n, -0.1, 0.8, 9.81);
+  const int team_before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  for (const bool adapt : {false, true}) {
+    CAPTURE(adapt);
+    par.adapt_threads = adapt;
+    int seen = 0;
+    auto c = components<Sol>(n, artificial(n));
+    c.integrator.seen = &seen;
+    Sol s(c, par, init);
+    REQUIRE(!s.step());
+    CHECK(seen == 2);  // adapting, the governor starts on the team
+    CHECK(omp_get_max_threads() == 2);
+  }
+  omp_set_num_threads(team_before);
+#endif
 }
 
 }  // namespace

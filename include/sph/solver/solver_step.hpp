@@ -65,9 +65,10 @@ requires(D == 2 ||
                                                  TensileT, PartitionT>::step() {
   if (failure_) return failure_;
   const auto started = std::chrono::steady_clock::now();
-  const int team = p_.adapt_threads ? detail::available_threads() : 1;
-  if (team != governor_.team()) governor_ = detail::ThreadGovernor(team);
-  const detail::ThreadCountScope threads(governor_.threads());
+  // Without adapt_threads the step runs on the team as it is; the governor stays off.
+  const int team = detail::available_threads();
+  if (p_.adapt_threads && team != governor_.team()) governor_ = detail::ThreadGovernor(team);
+  const detail::ThreadCountScope threads(p_.adapt_threads ? governor_.threads() : team);
   bool filtered = false;
   detail::require_handed_state(s_, grid_, p_.domain);
   sort_fluid();
