@@ -20,20 +20,24 @@ cleanup() {
 }
 trap cleanup EXIT
 
-rate() {  # binary threads -> particle-steps per second
+rate() {  # binary threads -> particle-steps per second [steps the governor ran on one thread]
   "$1" "${ARGS[@]}" --threads "$2" --out "${TMP}/run" >/dev/null 2>&1
-  python3 -c 'import json, sys; print("%.3g" % json.load(open(sys.argv[1]))["particle_steps_per_second"])' \
-    "${TMP}/run/run.json"
+  python3 -c 'import json, sys
+r = json.load(open(sys.argv[1]))
+one = r.get("single_thread_steps")
+print("%.3g" % r["particle_steps_per_second"] + ("" if one is None or sys.argv[2] == "1" else " [%d]" % one))' \
+    "${TMP}/run/run.json" "$2"
 }
 
-printf '%-48s %-6s %14s %14s\n' binary load "1 thread" "2 threads"
+printf '%-48s %-6s %14s %22s\n' binary load "1 thread" "2 threads [on one]"
 for load in idle busy; do
   if [[ "${load}" == busy ]]; then
     bash -c 'while :; do :; done' &
     busy_pid=$!
   fi
   for bin in "${BINARIES[@]}"; do
-    printf '%-48s %-6s %14s %14s\n' "${bin}" "${load}" "$(rate "${bin}" 1)" "$(rate "${bin}" 2)"
+    printf '%-48s %-6s %14s %22s\n' "${bin}" "${load}" "$(rate "${bin}" 1)" "$(rate "${bin}" 2)"
   done
 done
-echo "(particle-steps per second; busy: one competing CPU-bound process on the same machine)"
+echo "(particle-steps per second; [on one]: of the 2-thread run's steps, those the thread governor"
+echo " ran on one thread, where the binary reports it; busy: one competing CPU-bound process)"

@@ -1,12 +1,15 @@
 /// The thread governor (core/thread_governor.hpp): fed measured step times, it moves to one
 /// thread when the team is slower, stays on the team when the team is faster (probing ever more
-/// rarely), ignores steps it is told are not comparable; a solver that adapts its threads
+/// rarely), decides by means that hold the slow steps of a heavy-tailed team, ignores steps it is
+/// told are not comparable; a solver that adapts its threads
 /// gives the same results, bit for bit, as one that does not; and one that does not adapt runs
 /// on the whole team.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <random>
 #include <span>
 #include <sph/core/thread_governor.hpp>
 #include <sph/sph.hpp>
@@ -20,6 +23,7 @@
 namespace {
 using namespace sph_test;
 using Governor = sph::detail::ThreadGovernor;
+const sph::detail::ThreadGovernorSettings defaults;
 
 /// Runs the governor for steps steps, a step on the team taking team_time and on one thread
 /// one_time; returns how many steps ran on one thread.
@@ -33,16 +37,57 @@ long run(Governor& g, long steps, double team_time, double one_time) {
   return on_one;
 }
 
+/// Step times as measured beside one busy program on 2 cores (docs/performance.md, "Why the
+/// governor fails here"): one thread keeps its speed (19.7 ms +- 3 %), while the team's steps
+/// are mostly fast (16 ms +- 5 %) but a fraction tail_share of them waits out scheduler time
+/// slices and takes 50-200 ms. Deterministic for a seed (uniform numbers from the raw output of
+/// std::mt19937_64, whose sequence the standard fixes).
+struct HeavyTailedTeam {
+  double tail_share;
+  std::mt19937_64 bits;
+  double uniform() { return double(bits() >> 11) * 0x1.0p-53; }
+  double step(bool one) {
+    if (one) return 19.7e-3 * (1 + 0.03 * (2 * uniform() - 1));
+    if (uniform() < tail_share) return 50e-3 + 150e-3 * uniform();
+    return 16e-3 * (1 + 0.05 * (2 * uniform() - 1));
+  }
+  /// The mean step time of the team, from the distribution.
+  double team_mean() const { return (1 - tail_share) * 16e-3 + tail_share * 125e-3; }
+};
+
+/// Over seeds seeds of the heavy-tailed team, the mean step time of steps governed steps over
+/// that of the better choice: the mean of these ratios and the largest.
+struct OverBest {
+  double mean = 0, worst = 0;
+};
+OverBest over_best(double tail_share, long steps, int seeds) {
+  OverBest r;
+  for (int seed = 0; seed < seeds; ++seed) {
+    HeavyTailedTeam times{tail_share, std::mt19937_64(std::uint64_t(seed))};
+    Governor g(2);
+    double total = 0;
+    for (long k = 0; k < steps; ++k) {
+      const double t = times.step(g.threads() == 1);
+      total += t;
+      g.record(t, true);
+    }
+    const double ratio = total / double(steps) / std::min(times.team_mean(), 19.7e-3);
+    r.mean += ratio / seeds;
+    r.worst = std::max(r.worst, ratio);
+  }
+  return r;
+}
+
 TEST_CASE("thread governor: a busy machine moves the solver to one thread") {
   Governor g(2);
   CHECK(g.threads() == 2);
   // beside a busy process: the team 6 times slower than one thread (issue 14's measurement)
-  run(g, Governor::first_interval + Governor::window, 6.0, 1.0);
+  run(g, defaults.first_interval + defaults.probe_steps, 6.0, 1.0);
   CHECK(g.threads() == 1);
-  // and it stays there: later probes of the team fail, so nearly every step is on one thread
+  // and it stays there: later probes of the team stop early, so nearly every step is on one
   const long steps = 20000;
   const long on_one = run(g, steps, 6.0, 1.0);
-  CHECK(double(on_one) / double(steps) > 0.98);
+  CHECK(double(on_one) / double(steps) > 0.99);
 }
 
 TEST_CASE("thread governor: on a quiet machine the team stays, probes become rare") {
@@ -50,9 +95,28 @@ TEST_CASE("thread governor: on a quiet machine the team stays, probes become rar
   const long steps = 20000;
   const long on_one = run(g, steps, 0.55, 1.0);  // the team 1.8 times faster
   CHECK(g.threads() == 2);
-  // probes of one thread: window steps every interval, the interval doubling to max_interval
+  // probes of one thread stop after early_steps, every interval, the interval doubling
   CHECK(double(on_one) / double(steps) < 0.005);
   CHECK(on_one > 0);  // it did look
+}
+
+// The team's mean is 1.2 times one thread's, its median 0.81 times: a governor that compares
+// a few steps (as the 3-step probes up to 2026-12-24 did) stays on the team, 19 % slower than
+// one thread. Governed, a run of 20000 steps must be within 1 % of one thread alone on average
+// over 200 seeds, and within 6 % for every seed (a probe decides on 48 steps, so a run can keep
+// the wrong choice for a while when the two are within the 5 % switch margin).
+TEST_CASE("thread governor: a team with a fast median but a slow mean moves to one thread") {
+  const OverBest r = over_best(0.07, 20000, 200);
+  CHECK(r.mean < 1.01);
+  CHECK(r.worst < 1.06);
+}
+
+// The same tail, rarer: the team's mean is 0.92 times one thread's, so it is the better choice;
+// governed, the run must be as close to the team alone.
+TEST_CASE("thread governor: a team with a heavy tail but a faster mean stays on the team") {
+  const OverBest r = over_best(0.02, 20000, 200);
+  CHECK(r.mean < 1.01);
+  CHECK(r.worst < 1.06);
 }
 
 TEST_CASE("thread governor: the load changing during a run is followed both ways") {
@@ -73,6 +137,26 @@ TEST_CASE("thread governor: steps that are not comparable are not counted; one t
   run(single, 1000, 6.0, 1.0);
   CHECK(single.threads() == 1);
   CHECK(single.team() == 1);
+}
+
+TEST_CASE("thread governor: settings out of range are refused, naming the setting") {
+  auto with = [](auto change) {
+    sph::detail::ThreadGovernorSettings s;
+    change(s);
+    return s;
+  };
+  using S = sph::detail::ThreadGovernorSettings;
+  CHECK_THROWS_WITH(Governor(2, with([](S& s) { s.early_steps = 0; })),
+                    doctest::Contains("early_steps = 0"));
+  CHECK_THROWS_WITH(Governor(2, with([](S& s) { s.probe_steps = 3; })),
+                    doctest::Contains("probe_steps = 3: >= early_steps"));
+  CHECK_THROWS_WITH(Governor(2, with([](S& s) { s.reference_block = 0; })),
+                    doctest::Contains("reference_block = 0"));
+  CHECK_THROWS_WITH(Governor(2, with([](S& s) { s.max_interval = 10; })),
+                    doctest::Contains("first_interval = 64: >= 1 and <= max_interval"));
+  CHECK_THROWS_WITH(Governor(2, with([](S& s) { s.switch_ratio = 1.5; })),
+                    doctest::Contains("switch_ratio = 1.5"));
+  CHECK_NOTHROW(Governor(2, with([](S&) {})));
 }
 
 TEST_CASE("thread governor: a solver that adapts its threads gives the same results") {

@@ -35,6 +35,7 @@ struct RunResult {
   double particle_steps_per_second = 0;
   double bytes_per_particle = 0;
   long mls_fallbacks = 0;
+  long single_thread_steps = 0;  // steps the thread governor ran on one thread of the team
   std::vector<sph::Exclusion> exclusions;  // fluid particles removed (--exclude-max)
   std::vector<sph::Exclusion> spills;      // fluid particles that flew over the walls, removed
   sph::MonitorSettings spill;              // its spill_lo, spill_hi, spill_height
@@ -139,6 +140,7 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   run["closest_approach_over_dx"] = json_number(r.closest_approach);
   run["closest_approach_time"] = json_number(r.closest_approach_time);
   run["threads"] = r.threads;
+  run["single_thread_steps"] = r.single_thread_steps;
   run["ranks"] = r.ranks;
   run["resumed_from"] = json_text_or_null(o.resume);
   run["checkpoint"] = json_text_or_null(r.checkpoint);

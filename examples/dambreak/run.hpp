@@ -206,6 +206,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.particle_steps_per_second = double(r.steps - earlier_steps) * particles_stepped / wall;
   r.bytes_per_particle = solver.bytes_per_particle();
   r.mls_fallbacks = solver.counters().mls_fallbacks;
+  r.single_thread_steps = solver.counters().single_thread_steps;
   for (const sph::Exclusion& e : solver.exclusions()) {
     (e.check == sph::FailureCheck::spilled ? r.spills : r.exclusions).push_back(e);
   }

@@ -35,7 +35,7 @@ class checkpoint_error : public std::runtime_error {
 };
 
 /// Version of the payload layout; a reader refuses any other.
-inline constexpr std::uint32_t checkpoint_format_version = 2;
+inline constexpr std::uint32_t checkpoint_format_version = 3;
 
 namespace detail {
 

@@ -73,6 +73,9 @@ struct SolverCounters {
   double closest_approach_time = 0;  ///< when it was seen [s]
   /// extra sorts after a step (with its shift) took a particle beyond skin/2 of its cell
   long skin_sorts = 0;
+  /// steps run on one thread of a larger team, by the thread governor's choice or its probes
+  /// (SolverParameters::adapt_threads)
+  long single_thread_steps = 0;
 };
 
 }  // namespace sph

@@ -68,7 +68,9 @@ requires(D == 2 ||
   // Without adapt_threads the step runs on the team as it is; the governor stays off.
   const int team = detail::available_threads();
   if (p_.adapt_threads && team != governor_.team()) governor_ = detail::ThreadGovernor(team);
-  const detail::ThreadCountScope threads(p_.adapt_threads ? governor_.threads() : team);
+  const int step_threads = p_.adapt_threads ? governor_.threads() : team;
+  const detail::ThreadCountScope threads(step_threads);
+  if (step_threads == 1 && team > 1) ++counters_.single_thread_steps;
   bool filtered = false;
   detail::require_handed_state(s_, grid_, p_.domain);
   sort_fluid();
