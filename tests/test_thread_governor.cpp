@@ -189,10 +189,12 @@ TEST_CASE("thread governor: a solver that adapts its threads gives the same resu
 struct TeamProbe {
   static constexpr int evaluations_per_step = 1;
   int* seen = nullptr;
+  long* steps_on_one = nullptr;  // if set, counts the steps that saw one thread
   template <class Sys>
   double step(Sys& sys) {
     sys.evaluate_rates();
     *seen = sph::detail::available_threads();
+    if (steps_on_one && *seen == 1) ++*steps_on_one;
     return sys.time_step();
   }
   void reorder(std::span<const std::uint32_t>) {}
@@ -222,6 +224,41 @@ TEST_CASE("thread governor: a solver that does not adapt its threads runs on the
     REQUIRE(!s.step());
     CHECK(seen == 2);  // adapting, the governor starts on the team
     CHECK(omp_get_max_threads() == 2);
+  }
+  omp_set_num_threads(team_before);
+#endif
+}
+
+// counters().single_thread_steps counts the steps that ran on one thread of the team: the
+// governor's probes of one thread on a quiet machine (at least early_steps after
+// first_interval steps), none without adapt_threads.
+TEST_CASE("thread governor: the solver counts the steps it ran on one thread") {
+#ifdef _OPENMP
+  using S = double;
+  using Sol = SolverOf<S, 2, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, TeamProbe>;
+  const Numbers<S> n;
+  sph::InitialParticles<S, 2> init;
+  init.fluid = sph::fill_box(sph::Box<S, 2>{{0.02, 0.02}, {0.2, 0.3}}, n.dx);
+  init.boundary = sph::tank_walls(sph::Box<S, 2>{{0, 0}, {0.6, 0.5}}, n.dx, 3, true);
+  auto par = parameters<S, 2>(n, -0.1, 0.8, 9.81);
+  const int team_before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  for (const bool adapt : {false, true}) {
+    CAPTURE(adapt);
+    par.adapt_threads = adapt;
+    int seen = 0;
+    long on_one = 0;
+    auto c = components<Sol>(n, artificial(n));
+    c.integrator.seen = &seen;
+    c.integrator.steps_on_one = &on_one;
+    Sol s(c, par, init);
+    for (int k = 0; k < 2 * int(defaults.first_interval); ++k) REQUIRE(!s.step());
+    CHECK(s.counters().single_thread_steps == on_one);
+    if (adapt) {
+      CHECK(on_one >= defaults.early_steps);
+    } else {
+      CHECK(on_one == 0);
+    }
   }
   omp_set_num_threads(team_before);
 #endif
