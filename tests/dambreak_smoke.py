@@ -89,6 +89,33 @@ for axis, name in [(0, "x"), (1, "y")]:
     assert all(abs(a - b) < 1e-6 for a, b in zip(limits[name], extent)), (name, limits, extent)
 assert abs(limits["height"] - max(p[2] for p in walls)) < 1e-6, limits
 assert run["spilled"] == 0 and run["spills"] == [], run["spills"]
+# The thread governor: run.json says whether it was on and how many steps it ran on one thread;
+# on the team of 2 it probes one thread for at least 4 steps after its first 64. With
+# --fixed-threads every step runs on the team, --step-times lists each step, and the results
+# are the same bit for bit.
+governed = {}
+for fixed in [False, True]:
+    folder = scratch("fixed-" if fixed else "governed-")
+    res = subprocess.run([exe, "--dx", "0.08", "--t-end", "1", "--max-steps", "150", "--out",
+                          folder, "--no-progress", "--threads", "2", "--step-times"]
+                         + (["--fixed-threads"] if fixed else []), capture_output=True, text=True)
+    assert res.returncode == 0, f"fixed {fixed}: exit status {res.returncode}: {res.stderr}"
+    r = json.load(open(os.path.join(folder, "run.json")))
+    assert r["steps"] == 150 and r["adapt_threads"] is (not fixed), r
+    with open(os.path.join(folder, "step_times.csv")) as f:
+        steps = list(csv.reader(f))
+    assert steps[0] == ["step", "t", "wall_seconds", "threads"], steps[0]
+    assert [int(row[0]) for row in steps[1:]] == list(range(1, 151)), "one row a step"
+    assert all(float(row[2]) > 0 for row in steps[1:]), "wall times > 0"
+    assert abs(float(steps[-1][1]) - r["simulated_time"]) < 1e-8 * r["simulated_time"]
+    on_one = sum(1 for row in steps[1:] if row[3] == "1")
+    assert all(row[3] in ("1", "2") for row in steps[1:]) and on_one == r["single_thread_steps"]
+    assert (on_one == 0) if fixed else (on_one >= 4), (fixed, on_one)
+    files = [open(os.path.join(folder, n)).read() for n in ["gauges.csv", "pressure.csv"]]
+    if fixed:
+        assert files == governed["files"], "--fixed-threads gives the same results"
+    else:
+        governed["files"] = files
 # The modified dynamic boundary (mDBC) composes and runs, in the half tank with its symmetry plane.
 out_mdbc = scratch("mdbc-")
 res = subprocess.run([exe, "--boundary", "mdbc", "--half", "--dx", "0.08", "--t-end", "0.05",

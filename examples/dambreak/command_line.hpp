@@ -59,7 +59,8 @@ inline std::vector<Given> parse_command_line(const std::vector<std::string>& arg
                                   "--measured",     "--checkpoint-every",
                                   "--resume",       "--rebalance-above",
                                   "--tensile",      "--wall-factor"};
-  std::vector<std::string> flags{"-h,--help", "--version", "--half", "--no-progress"};
+  std::vector<std::string> flags{"-h,--help",     "--version",       "--half",
+                                 "--no-progress", "--fixed-threads", "--step-times"};
   if (is_study) {
     valued.insert(valued.end(), {"--dx-list", "--cases"});
     flags.insert(flags.end(), {"--with-delta", "--twins"});

@@ -92,6 +92,10 @@ Options (default in brackets; "scene:" marks the default scene's [run] value):
                       each listed in run.json; an integer in [0, 1e9] [0]
   --out DIR           output folder                              [out/dambreak]
   --threads N         OpenMP threads, >= 1                       [all cores]
+  --fixed-threads     run every step on all --threads; without it each step runs on them
+                      or on one thread, whichever the solver measures to be faster
+                      (SolverParameters::adapt_threads; docs/performance.md)
+  --step-times        write step_times.csv: each step's wall time and threads
   --vtk-every S       seconds between particle snapshots; 0 = none [scene: 0]
   --sample-every S    seconds between gauge samples, in (0, 0.01] [scene: 0.002]
   --scene FILE        scene file (TOML): tank, water, obstacles, gauges, sensors,
@@ -310,6 +314,10 @@ int main(int argc, char** argv) {
       o.checkpoint_every = number(a, v, 0, 20, false, "must be in [0, 20] seconds");
     } else if (a == "--no-progress") {
       o.progress = false;
+    } else if (a == "--fixed-threads") {
+      o.adapt_threads = false;
+    } else if (a == "--step-times") {
+      o.step_times = true;
     } else if (a == "--dx-list") {
       dxs.clear();
       for (const auto& item : split_list(v)) {

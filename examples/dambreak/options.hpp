@@ -37,7 +37,9 @@ struct Options {
   int ranks = 1;  // MPI processes the run is shared by (mpirun -np N, with SPH_WITH_MPI)
   double rebalance_above = 1.1;  // cut the cells again above this work imbalance (0: never)
   bool progress = true;
-  bool half = false;  // model y in [0, 0.5] with a symmetry plane at y = 0.5
+  bool adapt_threads = true;  // the thread governor on (--fixed-threads: off)
+  bool step_times = false;    // write step_times.csv (--step-times)
+  bool half = false;          // model y in [0, 0.5] with a symmetry plane at y = 0.5
   std::string out = "out/dambreak";
   std::string scene_file = SPH_DAMBREAK_DIR "/marin.toml";
   Scene scene;                  // read from scene_file

@@ -41,8 +41,9 @@ struct RunResult {
   sph::MonitorSettings spill;              // its spill_lo, spill_hi, spill_height
   double closest_approach = NAN, closest_approach_time = NAN;
   int threads = 1;
-  int ranks = 1;           // MPI processes
-  std::string checkpoint;  // the last checkpoint written ("" if none)
+  bool adapt_threads = true;  // the thread governor on (off with --fixed-threads)
+  int ranks = 1;              // MPI processes
+  std::string checkpoint;     // the last checkpoint written ("" if none)
   Metrics metrics;
 };
 
@@ -140,6 +141,7 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
   run["closest_approach_over_dx"] = json_number(r.closest_approach);
   run["closest_approach_time"] = json_number(r.closest_approach_time);
   run["threads"] = r.threads;
+  run["adapt_threads"] = r.adapt_threads;
   run["single_thread_steps"] = r.single_thread_steps;
   run["ranks"] = r.ranks;
   run["resumed_from"] = json_text_or_null(o.resume);

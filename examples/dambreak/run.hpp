@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <sph/sph.hpp>
 #include <stdexcept>
@@ -103,6 +104,7 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.boundary = particles.boundary.size();
   r.wall_layers = layers;
   r.threads = o.threads;
+  r.adapt_threads = o.adapt_threads;
   r.ranks = part.ranks();
   r.spill = solver.parameters().monitor;
 
@@ -170,10 +172,29 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   };
 
   if (o.resume.empty()) observe(solver);
+  // --step-times: one row per step (appended to on --resume), for how the threads behave
+  const fs::path step_times_path = fs::path(o.out) / "step_times.csv";
+  std::ofstream step_times;
+  if (writer && o.step_times) {
+    const bool append = !o.resume.empty() && fs::exists(step_times_path);
+    step_times.open(step_times_path, append ? std::ios::app : std::ios::trunc);
+    if (!step_times) throw std::runtime_error("cannot write " + step_times_path.string());
+    if (!append) step_times << "step,t,wall_seconds,threads\n";
+  }
   std::optional<sph::Diagnosis> fail;
   bool interrupted = false;
   while (solver.time() < o.t_end && solver.counters().steps < o.max_steps) {
+    const long single_before = solver.counters().single_thread_steps;
+    const auto step_started = std::chrono::steady_clock::now();
     fail = solver.step();
+    if (step_times.is_open()) {
+      const std::chrono::duration<double> took = std::chrono::steady_clock::now() - step_started;
+      const int threads = solver.counters().single_thread_steps > single_before ? 1 : o.threads;
+      char row[96];
+      std::snprintf(row, sizeof row, "%ld,%.9g,%.6g,%d\n", solver.counters().steps, solver.time(),
+                    took.count(), threads);
+      step_times << row;
+    }
     observe(solver);
     if (fail) break;
     if (o.checkpoint_every > 0 && solver.time() >= when.next_checkpoint) {
@@ -197,6 +218,9 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
     }
   }
   if (writer && o.progress) std::fprintf(stderr, "\n");
+  if (step_times.is_open() && !step_times.flush()) {
+    throw std::runtime_error("writing " + step_times_path.string() + " failed (disk full?)");
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.wall_seconds = when.earlier_wall + wall;
   r.steps = solver.counters().steps;

@@ -128,6 +128,7 @@ inline sph::SolverParameters<S, D> solver_parameters(const Options& o, S dx, S h
   par.c0 = c0;
   par.gravity = Vector(0, 0, S(-sc.g));
   par.courant = S(o.courant);
+  par.adapt_threads = o.adapt_threads;
   par.monitor.min_distance_fraction = o.min_distance;
   par.monitor.density_band = o.density_band;
   par.monitor.max_excluded = std::size_t(o.exclude_max);
