@@ -12,13 +12,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 BINARIES=("$@")
 [[ ${#BINARIES[@]} -gt 0 ]] || BINARIES=(build/examples/dambreak/sph-dambreak)
 ARGS=(--case 9 --dx 0.04 --half --max-steps "${CONTENTION_STEPS:-600}" --no-progress)
-TMP="$(mktemp -d)"
-busy_pid=""
-cleanup() {
-  [[ -n "${busy_pid}" ]] && kill "${busy_pid}" 2>/dev/null || true
-  rm -rf "${TMP}"
-}
-trap cleanup EXIT
+source bench/busy_process.sh
 
 rate() {  # binary threads -> particle-steps per second [steps the governor ran on one thread]
   "$1" "${ARGS[@]}" --threads "$2" --out "${TMP}/run" >/dev/null 2>&1
@@ -31,10 +25,7 @@ print("%.3g" % r["particle_steps_per_second"] + ("" if one is None or sys.argv[2
 
 printf '%-48s %-6s %14s %22s\n' binary load "1 thread" "2 threads [on one]"
 for load in idle busy; do
-  if [[ "${load}" == busy ]]; then
-    bash -c 'while :; do :; done' &
-    busy_pid=$!
-  fi
+  [[ "${load}" == busy ]] && start_busy_process
   for bin in "${BINARIES[@]}"; do
     printf '%-48s %-6s %14s %22s\n' "${bin}" "${load}" "$(rate "${bin}" 1)" "$(rate "${bin}" 2)"
   done

@@ -12,13 +12,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 BIN="${1:-build/examples/dambreak/sph-dambreak}"
 ARGS=(--case 9 --dx 0.04 --half --max-steps "${STEP_TIMES_STEPS:-1500}" --no-progress --step-times)
-TMP="$(mktemp -d)"
-busy_pid=""
-cleanup() {
-  [[ -n "${busy_pid}" ]] && kill "${busy_pid}" 2>/dev/null || true
-  rm -rf "${TMP}"
-}
-trap cleanup EXIT
+source bench/busy_process.sh
 
 summary() {  # step_times.csv label -> one table row
   python3 - "$1" "$2" <<'PY'
@@ -39,10 +33,7 @@ PY
 echo "| load, threads | mean [ms] | p10 | median | p90 | p99 | max | 3-step windows < 0.8 mean | on one thread |"
 echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
 for load in idle busy; do
-  if [[ "${load}" == busy ]]; then
-    bash -c 'while :; do :; done' &
-    busy_pid=$!
-  fi
+  [[ "${load}" == busy ]] && start_busy_process
   for mode in "1" "2 --fixed-threads" "2"; do
     read -r threads extra <<<"${mode}"
     "${BIN}" "${ARGS[@]}" --threads "${threads}" ${extra} --out "${TMP}/run" >/dev/null 2>&1

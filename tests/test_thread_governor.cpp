@@ -201,38 +201,11 @@ struct TeamProbe {
   std::size_t storage_bytes() const { return 0; }
 };
 
-// SolverParameters::adapt_threads = false promises the full team; up to 2026-12-24 it ran every
-// step on one thread.
-TEST_CASE("thread governor: a solver that does not adapt its threads runs on the whole team") {
-#ifdef _OPENMP
-  using S = double;
-  using Sol = SolverOf<S, 2, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, TeamProbe>;
-  const Numbers<S> n;
-  sph::InitialParticles<S, 2> init;
-  init.fluid = sph::fill_box(sph::Box<S, 2>{{0.02, 0.02}, {0.2, 0.3}}, n.dx);
-  init.boundary = sph::tank_walls(sph::Box<S, 2>{{0, 0}, {0.6, 0.5}}, n.dx, 3, true);
-  auto par = parameters<S, 2>(n, -0.1, 0.8, 9.81);
-  const int team_before = omp_get_max_threads();
-  omp_set_num_threads(2);
-  for (const bool adapt : {false, true}) {
-    CAPTURE(adapt);
-    par.adapt_threads = adapt;
-    int seen = 0;
-    auto c = components<Sol>(n, artificial(n));
-    c.integrator.seen = &seen;
-    Sol s(c, par, init);
-    REQUIRE(!s.step());
-    CHECK(seen == 2);  // adapting, the governor starts on the team
-    CHECK(omp_get_max_threads() == 2);
-  }
-  omp_set_num_threads(team_before);
-#endif
-}
-
-// counters().single_thread_steps counts the steps that ran on one thread of the team: the
-// governor's probes of one thread on a quiet machine (at least early_steps after
-// first_interval steps), none without adapt_threads.
-TEST_CASE("thread governor: the solver counts the steps it ran on one thread") {
+// SolverParameters::adapt_threads = false promises the full team (up to 2026-12-24 it ran every
+// step on one thread); counters().single_thread_steps counts the steps that ran on one thread of
+// the team: none without adapt_threads, and with it on a quiet machine the governor's probes of
+// one thread (at least early_steps after first_interval steps).
+TEST_CASE("thread governor: the solver's steps run on the team, those on one thread are counted") {
 #ifdef _OPENMP
   using S = double;
   using Sol = SolverOf<S, 2, sph::ArtificialViscosity<S>, sph::NoDensityTreatment, TeamProbe>;
@@ -252,7 +225,10 @@ TEST_CASE("thread governor: the solver counts the steps it ran on one thread") {
     c.integrator.seen = &seen;
     c.integrator.steps_on_one = &on_one;
     Sol s(c, par, init);
-    for (int k = 0; k < 2 * int(defaults.first_interval); ++k) REQUIRE(!s.step());
+    REQUIRE(!s.step());
+    CHECK(seen == 2);  // adapting, the governor starts on the team
+    CHECK(omp_get_max_threads() == 2);
+    for (int k = 1; k < 2 * int(defaults.first_interval); ++k) REQUIRE(!s.step());
     CHECK(s.counters().single_thread_steps == on_one);
     if (adapt) {
       CHECK(on_one >= defaults.early_steps);
