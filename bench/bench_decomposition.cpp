@@ -16,8 +16,8 @@
 //   bytes_per_step_max   bytes a rank receives in one symplectic step in float: 3 refreshes of
 //                        28 bytes per copy (x, v, rho), 40 bytes per fluid copy at the
 //                        redistribution, 4 bytes per copy for the refresh plan, and with mdbc
-//                        2 density refreshes of 4 bytes per copy (migration itself, a few
-//                        particles a step, not counted)
+//                        2 density refreshes of 4 bytes per boundary copy (migration itself,
+//                        a few particles a step, not counted)
 //   imbalance            largest work over the mean
 //   far_extra_max        with mdbc = 1 (the particle set of --boundary mdbc): the halo copies
 //                        that mDBC's ghost nodes add to a rank's 3^D halo (FarRead), largest
@@ -85,7 +85,8 @@ void decomposition(benchmark::State& state) {
     halo_sum += halo;
     halo_fluid_max = std::max(halo_fluid_max, halo_fluid);
     neighbours_max = std::max(neighbours_max, double(senders.size()));
-    const double density_refreshes = mdbc ? 2 * 4 * halo : 0;  // one per evaluation, 2 a step
+    // one per evaluation, 2 a step, of the boundary copies' densities
+    const double density_refreshes = mdbc ? 2 * 4 * (halo - halo_fluid) : 0;
     bytes_max = std::max(bytes_max, 3 * 28 * halo + 40 * halo_fluid + 4 * halo + density_refreshes);
     far_extra_max = std::max(far_extra_max, halo - plain_halo);
   }

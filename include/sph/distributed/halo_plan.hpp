@@ -4,7 +4,8 @@
 /// copies of, and where the copies a rank receives land in its arrays. Built once per step,
 /// after the cell sort; used by every refresh of the step (before each rate evaluation, after
 /// the SPS stress, after the step, after the density filter), each one exchange of the
-/// particles' changing state.
+/// particles' changing state; the density refresh after the ghost-node pass sends the
+/// boundary particles' only.
 #include <cstddef>
 #include <cstdint>
 #include <sph/core/error.hpp>
@@ -68,6 +69,21 @@ class HaloPlan {
       }
       recv_index_[k] = i;
     }
+    // The boundary particles' part of the plan: to each rank they come first, and the copies
+    // from each rank arrive in the order sent, so on both sides it is the entries below nb.
+    send_boundary_index_.clear();
+    send_boundary_offsets_.assign(std::size_t(ranks) + 1, 0);
+    for (int q = 0; q < ranks; ++q) {
+      for (std::size_t k = send_offsets_[std::size_t(q)]; k < send_offsets_[std::size_t(q) + 1];
+           ++k) {
+        if (send_index_[k] < s.nb) send_boundary_index_.push_back(send_index_[k]);
+      }
+      send_boundary_offsets_[std::size_t(q) + 1] = send_boundary_index_.size();
+    }
+    recv_boundary_index_.clear();
+    for (const std::uint32_t i : recv_index_) {
+      if (i < s.nb) recv_boundary_index_.push_back(i);
+    }
   }
 
   /// Sends pack(i) (a trivially copyable T) of every planned own particle i, and calls
@@ -80,15 +96,31 @@ class HaloPlan {
     for (std::size_t k = 0; k < in.size(); ++k) unpack(recv_index_[k], in[k]);
   }
 
+  /// As refresh, for the boundary particles only.
+  template <class T, class Pack, class Unpack>
+  void refresh_boundary(const Communicator& comm, Pack&& pack, Unpack&& unpack) const {
+    std::vector<T> out(send_boundary_index_.size());
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = pack(send_boundary_index_[k]);
+    const auto in = comm.exchange<T>(out, send_boundary_offsets_, peers_);
+    if (in.size() != recv_boundary_index_.size()) {
+      require(false, "boundary halo copies received", in.size(),
+              "must be the " + std::to_string(recv_boundary_index_.size()) + " the plan expects");
+    }
+    for (std::size_t k = 0; k < in.size(); ++k) unpack(recv_boundary_index_[k], in[k]);
+  }
+
   /// Copies this rank receives per refresh.
   std::size_t received() const { return recv_index_.size(); }
 
  private:
-  std::vector<std::uint32_t> send_index_;  ///< own particles to send, grouped by rank
-  std::vector<std::size_t> send_offsets_;  ///< ranks + 1 offsets into send_index_
-  std::vector<int> peers_;                 ///< the ranks the copies go to and come from
-  std::vector<std::uint32_t> recv_index_;  ///< where each received copy goes
-  IdIndex copy_of_id_;                     ///< local index of each halo copy, by id
+  std::vector<std::uint32_t> send_index_;           ///< own particles to send, grouped by rank
+  std::vector<std::size_t> send_offsets_;           ///< ranks + 1 offsets into send_index_
+  std::vector<int> peers_;                          ///< the ranks the copies go to and come from
+  std::vector<std::uint32_t> recv_index_;           ///< where each received copy goes
+  std::vector<std::uint32_t> send_boundary_index_;  ///< send_index_'s boundary particles
+  std::vector<std::size_t> send_boundary_offsets_;  ///< ranks + 1 offsets into it
+  std::vector<std::uint32_t> recv_boundary_index_;  ///< recv_index_'s boundary copies
+  IdIndex copy_of_id_;                              ///< local index of each halo copy, by id
 };
 
 }  // namespace sph::distributed

@@ -292,11 +292,12 @@ class MpiPartition {
         });
   }
 
-  /// Sets every halo copy's density to its owner's (after the ghost-node pass, which sets the
-  /// own boundary particles' only).
+  /// Sets every boundary halo copy's density to its owner's (after the ghost-node pass, which
+  /// sets the own boundary particles' only: the fluid copies' are their owners' since the
+  /// refresh before it).
   template <class Store>
   void refresh_halo_density(Store& s) const {
-    plan_.template refresh<S>(
+    plan_.template refresh_boundary<S>(
         comm_, [&](std::size_t i) { return s.rho[i]; },
         [&](std::size_t i, S rho) { s.rho[i] = rho; });
   }
