@@ -25,7 +25,8 @@ void boundary_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S m
   const S r2max = R * R;
   const std::size_t nb = s.nb, ghost0 = s.nb + s.nf;
   parallel_over_cells<S>(s.boundary_cells, [&](std::size_t cell, NeighbourBuffer<S>* buffer) {
-    const auto runs = collect_runs(s, grid, grid.coords_of_linear(cell), R);
+    Runs<S, D> runs;
+    const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
     NeighbourBuffer<S>& buf = *buffer;
     auto sweep = [&](S& dr) {
 #pragma omp simd reduction(+ : dr)
@@ -42,7 +43,7 @@ void boundary_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S m
     for (std::size_t i = s.boundary_bins.begin(cell); i < s.boundary_bins.end(cell); ++i) {
       S dr = 0;
       buf.n = 0;
-      for_each_shifted_run(s, i, runs, [&](const Run<S, D>& run, S xi, S yi, S zi) {
+      for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
         auto flush = [&] { sweep(dr); };
         gather_within<S, D>(xi, yi, zi, fx, fy, fz, nb + run.fb, nb + run.fe, r2max, buf, flush);
         gather_within<S, D>(xi, yi, zi, fx, fy, fz, ghost0 + run.gb, ghost0 + run.ge, r2max, buf,

@@ -47,7 +47,8 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
 #pragma omp for schedule(dynamic, 8) nowait
     for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
       const std::size_t cell = s.fluid_cells[std::size_t(ci)];
-      const auto runs = collect_runs(s, grid, grid.coords_of_linear(cell), R);
+      Runs<S, D> runs;
+      const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
       for (std::size_t k = s.fluid_bins.begin(cell); k < s.fluid_bins.end(cell); ++k) {
         const std::size_t i = nb + k;
         FluidSums<S> sums;
@@ -61,7 +62,7 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
           fluid_pair_sums<false>(c, s, h, i, src, bound_buf, sums);
           bound_buf.n = 0;
         };
-        for_each_shifted_run(s, i, runs, [&](const Run<S, D>& run, S xi, S yi, S zi) {
+        for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
           const S* sx = src.x[0];
           const S* sy = src.x[1];
           const S* sz = src.x[D - 1];

@@ -129,11 +129,12 @@ void ghost_node_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S
       }
       GhostPartialSums<S> acc;
       if (grid.contains([&](int d) { return ghost[d]; })) {
-        const auto runs = collect_runs(s, grid, grid.coords([&](int d) { return ghost[d]; }), R);
+        Runs<S, D> runs;
+        const int nruns = collect_runs(s, grid, grid.coords([&](int d) { return ghost[d]; }), runs);
         auto flush = [&] { add_ghost_neighbours(kernel, rho, mass, buf, acc); };
         buf.n = 0;
-        for (int r = 0; r < runs.count; ++r) {
-          const Run<S, D> run = runs.runs[std::size_t(r)].whole();
+        for (int r = 0; r < nruns; ++r) {
+          const Run<S, D>& run = runs[std::size_t(r)];
           const S xi = ghost[0] - run.shift[0], yi = ghost[1] - run.shift[1];
           const S zi = D == 3 ? ghost[D - 1] - run.shift[D - 1] : S(0);
           gather_within<S, D>(xi, yi, zi, fx, fy, fz, f0 + run.fb, f0 + run.fe, r2max, buf, flush);

@@ -6,7 +6,6 @@
 ///
 /// Each particle sums over its own neighbours (no write conflicts, no atomics), so results do
 /// not depend on the number of threads.
-#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <sph/neighbour/cell_grid.hpp>
@@ -16,122 +15,47 @@
 
 namespace sph::detail {
 
-/// A range of neighbour candidates, as [begin, end) positions within each group's bins (fluid,
-/// boundary, ghosts), and the periodic shift of its cells.
+/// The neighbour runs of one cell, as [begin, end) positions within each group's bins
+/// (fluid, boundary, ghosts), and the periodic shift of the run.
 template <std::floating_point S, int D>
 struct Run {
   std::size_t fb, fe, bb, be, gb, ge;
   Vec<S, D> shift;
 };
 
-/// One run of consecutive cells along axis 0 of a cell's stencil: cell k of the run holds the
-/// positions [f[k], f[k + 1]) of the fluid bins, and likewise b (boundary) and g (ghosts).
+/// Up to 27 runs (3D; 9 in 2D) of one cell.
 template <std::floating_point S, int D>
-struct RunCells {
-  std::array<std::size_t, 4> f, b, g;
-  int cells;               ///< 1 to 3
-  int x_first;             ///< offset along axis 0 of its first cell from the stencil's centre
-  std::array<int, D> row;  ///< offsets along axes 1..D-1 of its row (row[0] is 0)
-  Vec<S, D> shift;
-  /// All of its cells' candidates.
-  Run<S, D> whole() const {
-    return {f[0], f[std::size_t(cells)], b[0], b[std::size_t(cells)],
-            g[0], g[std::size_t(cells)], shift};
-  }
-};
+using Runs = std::array<Run<S, D>, 27>;
 
-/// The neighbour runs of one cell (up to 9 in 3D, 3 in 2D, more with periodic axis 0), with
-/// what it takes to leave out, for each particle of the cell, the cells of a run that hold no
-/// neighbour of it: the cell's bounds, R^2, and how far a particle may be from the cell it was
-/// sorted into.
-template <std::floating_point S, int D>
-struct CellRuns {
-  std::array<RunCells<S, D>, 27> runs;
-  int count = 0;
-  Vec<S, D> lo, hi;  ///< the cell's bounds
-  S r2max;           ///< R^2
-  /// Particles are within skin/2 of where they were sorted, and the cells' edges are at least
-  /// R + skin; a hundredth of R more covers the rounding of positions and bounds.
-  S slack;
-};
-
-/// The neighbour runs of the cell at coords (R: the interaction radius).
+/// Fills runs with the neighbour runs of the cell at coords; returns how many there are.
 template <class Store, std::floating_point S, int D>
-CellRuns<S, D> collect_runs(const Store& s, const CellGrid<S, D>& grid,
-                            const typename CellGrid<S, D>::Coords& coords, S R) {
-  CellRuns<S, D> out;
-  S edge = grid.cell_size(0);
-  for (int d = 0; d < D; ++d) {
-    out.lo[d] = grid.domain().lo[d] + S(coords[std::size_t(d)]) * grid.cell_size(d);
-    out.hi[d] = out.lo[d] + grid.cell_size(d);
-    edge = std::min(edge, grid.cell_size(d));
-  }
-  out.r2max = R * R;
-  out.slack = (edge - R) / 2 + R / 100;
-  grid.for_each_neighbour_run(coords, [&](std::size_t first, std::size_t last,
-                                          const Vec<S, D>& shift) {
-    RunCells<S, D> run{};
-    run.cells = int(last - first) + 1;
-    const auto c = grid.coords_of_linear(first);
-    // a run wrapped across a periodic axis 0 is one cell, on the far side of the axis
-    int x_first = c[0] - coords[0];
-    if (x_first > 1) x_first = -1;
-    if (x_first < -1) x_first = 1;
-    run.x_first = x_first;
-    for (int d = 1; d < D; ++d) {
-      int o = c[std::size_t(d)] - coords[std::size_t(d)];
-      if (o > 1) o = -1;  // wrapped across a periodic axis
-      if (o < -1) o = 1;
-      run.row[std::size_t(d)] = o;
-    }
-    run.shift = shift;
-    for (int k = 0; k <= run.cells; ++k) {
-      const std::size_t cell = first + std::size_t(k);
-      const std::size_t kk = std::size_t(k);
-      run.f[kk] = k < run.cells ? s.fluid_bins.begin(cell) : s.fluid_bins.end(last);
-      run.b[kk] = s.nb == 0       ? 0
-                  : k < run.cells ? s.boundary_bins.begin(cell)
-                                  : s.boundary_bins.end(last);
-      run.g[kk] = s.ng == 0 ? 0 : k < run.cells ? s.ghost_bins.begin(cell) : s.ghost_bins.end(last);
-    }
-    out.runs[std::size_t(out.count++)] = run;
-  });
-  return out;
+int collect_runs(const Store& s, const CellGrid<S, D>& grid,
+                 const typename CellGrid<S, D>::Coords& coords, Runs<S, D>& runs) {
+  int nruns = 0;
+  grid.for_each_neighbour_run(
+      coords, [&](std::size_t first, std::size_t last, const Vec<S, D>& shift) {
+        Run<S, D> run{s.fluid_bins.begin(first), s.fluid_bins.end(last), 0, 0, 0, 0, shift};
+        if (s.nb > 0) {
+          run.bb = s.boundary_bins.begin(first);
+          run.be = s.boundary_bins.end(last);
+        }
+        if (s.ng > 0) {
+          run.gb = s.ghost_bins.begin(first);
+          run.ge = s.ghost_bins.end(last);
+        }
+        runs[std::size_t(nruns++)] = run;
+      });
+  return nruns;
 }
 
-/// Calls f(run, xi, yi, zi) for each run of the cell that can hold a neighbour of particle i
-/// (one sorted into that cell), with the run narrowed to its cells that can, and particle i's
-/// position shifted by the run's periodic shift (zi = 0 in 2D). The cells left out lie
-/// farther than R from particle i even if both moved by the slack since the sort, so the pairs
-/// within R, and their order, are those of the whole stencil.
+/// Calls f(run, xi, yi, zi) for each of the nruns runs, with particle i's position shifted
+/// by the run's periodic shift (zi = 0 in 2D).
 template <class Store, std::floating_point S, int D, class F>
 inline __attribute__((always_inline)) void for_each_shifted_run(const Store& s, std::size_t i,
-                                                                const CellRuns<S, D>& runs, F&& f) {
-  S below[D], above[D];  // distances to the cell's faces, less the slack, at least 0
-  for (int d = 0; d < D; ++d) {
-    const S x = s.x[std::size_t(d)][i];
-    const S b = x - runs.lo[d] - runs.slack, a = runs.hi[d] - x - runs.slack;
-    below[d] = b > 0 ? b : S(0);  // (0 for a position that is not a number: nothing left out)
-    above[d] = a > 0 ? a : S(0);
-  }
-  for (int r = 0; r < runs.count; ++r) {
-    const RunCells<S, D>& cells = runs.runs[std::size_t(r)];
-    S d2 = 0;  // squared distance of the row from particle i across axes 1..D-1
-    for (int d = 1; d < D; ++d) {
-      const int o = cells.row[std::size_t(d)];
-      const S gap = o < 0 ? below[d] : (o > 0 ? above[d] : S(0));
-      d2 += gap * gap;
-    }
-    if (d2 >= runs.r2max) continue;
-    // the run's cells along axis 0 that may hold a neighbour: offsets from lo_x to hi_x
-    const int lo_x = below[0] * below[0] + d2 < runs.r2max ? -1 : 0;
-    const int hi_x = above[0] * above[0] + d2 < runs.r2max ? 1 : 0;
-    const int k_lo = std::max(lo_x - cells.x_first, 0);
-    const int k_hi = std::min(hi_x - cells.x_first, cells.cells - 1);
-    if (k_lo > k_hi) continue;
-    const std::size_t a = std::size_t(k_lo), b = std::size_t(k_hi) + 1;
-    const Run<S, D> run{cells.f[a], cells.f[b], cells.b[a], cells.b[b],
-                        cells.g[a], cells.g[b], cells.shift};
+                                                                const Runs<S, D>& runs, int nruns,
+                                                                F&& f) {
+  for (int r = 0; r < nruns; ++r) {
+    const Run<S, D>& run = runs[std::size_t(r)];
     const S xi = s.x[0][i] - run.shift[0], yi = s.x[1][i] - run.shift[1];
     const S zi = D == 3 ? s.x[D - 1][i] - run.shift[D - 1] : S(0);
     f(run, xi, yi, zi);

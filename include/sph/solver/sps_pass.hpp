@@ -24,7 +24,8 @@ void sps_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) 
   const S* rho = s.rho.data();
   const auto& kernel = c.kernel;
   parallel_over_cells<S>(s.fluid_cells, [&](std::size_t cell, NeighbourBuffer<S>* buffer) {
-    const auto runs = collect_runs(s, grid, grid.coords_of_linear(cell), R);
+    Runs<S, D> runs;
+    const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
     NeighbourBuffer<S>& buf = *buffer;
     for (std::size_t k = s.fluid_bins.begin(cell); k < s.fluid_bins.end(cell); ++k) {
       const std::size_t i = nb + k;
@@ -55,7 +56,7 @@ void sps_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) 
         buf.n = 0;
       };
       buf.n = 0;
-      for_each_shifted_run(s, i, runs, [&](const Run<S, D>& run, S xi, S yi, S zi) {
+      for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
         gather_within<S, D>(xi, yi, zi, xs[0], xs[1], xs[2], nb + run.fb, nb + run.fe, r2max, buf,
                             sweep);
         gather_within<S, D>(xi, yi, zi, xs[0], xs[1], xs[2], run.bb, run.be, r2max, buf, sweep);
