@@ -72,7 +72,6 @@ class ThreadGovernor {
   int threads() const { return probing_ ? other() : current_; }
   /// The full team size.
   int team() const { return team_; }
-  const ThreadGovernorSettings& settings() const { return set_; }
 
   /// The wall time of the step just taken with threads(); comparable: the step did the same kind
   /// of work as its neighbours (no density filter, for example), so it may be compared.
