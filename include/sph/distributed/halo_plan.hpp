@@ -109,9 +109,6 @@ class HaloPlan {
     for (std::size_t k = 0; k < in.size(); ++k) unpack(recv_boundary_index_[k], in[k]);
   }
 
-  /// Copies this rank receives per refresh.
-  std::size_t received() const { return recv_index_.size(); }
-
  private:
   std::vector<std::uint32_t> send_index_;           ///< own particles to send, grouped by rank
   std::vector<std::size_t> send_offsets_;           ///< ranks + 1 offsets into send_index_
