@@ -49,7 +49,8 @@ void compaction_matches_brute_force() {
           CHECK(buf.ry[k] == -y[j]);
           CHECK(buf.rz[k] == (D == 3 ? -z[j] : S(0)));
           const double r2 = double(x[j]) * x[j] + double(y[j]) * y[j] + double(z[j]) * z[j];
-          CHECK(double(buf.r2[k]) == doctest::Approx(r2).epsilon(1e-6));
+          CHECK(double(sph::detail::squared_distance<D>(buf.rx[k], buf.ry[k], buf.rz[k])) ==
+                doctest::Approx(r2).epsilon(1e-6));
           found.push_back(j);
         }
         buf.n = 0;

@@ -32,7 +32,8 @@ void boundary_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S m
 #pragma omp simd reduction(+ : dr)
       for (int k = 0; k < buf.n; ++k) {
         const std::size_t j = buf.j[k];
-        const S fac = kernel.grad_factor(std::sqrt(buf.r2[k]));
+        const S fac =
+            kernel.grad_factor(std::sqrt(squared_distance<D>(buf.rx[k], buf.ry[k], buf.rz[k])));
         const S vz = D == 3 ? fvz[j] * buf.rz[k] : S(0);
         // v_ab . r_ab with v_a = 0: boundary particles do not move.
         const S vr = -(fvx[j] * buf.rx[k] + fvy[j] * buf.ry[k] + vz);

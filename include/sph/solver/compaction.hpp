@@ -2,11 +2,13 @@
 /// \file
 /// Neighbour compaction, the first half of the two-phase pair loop: candidates from contiguous
 /// runs of a cell list are tested against the interaction radius, and those inside are packed
-/// (index, r_ij, |r_ij|^2) into a small per-thread buffer that the physics loop then sweeps with
+/// (index and r_ij) into a small per-thread buffer that the physics loop then sweeps with
 /// every vector lane doing useful work. With a cell edge of R + skin only about one candidate
 /// in seven is a neighbour, so testing cheaply and computing only on hits is what pays.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -14,7 +16,24 @@
 
 namespace sph::detail {
 
-/// Packed neighbours of one particle in one group (fluid or boundary).
+/// |r|^2 of a packed pair, the same sum (the same FMA order) as the AVX-512 compaction's, so
+/// that the pair loops recompute the value the candidate test used, bit for bit: one FMA costs
+/// less than storing and reloading it.
+template <int D, class S>
+inline __attribute__((always_inline)) S squared_distance(S rx, S ry, [[maybe_unused]] S rz) {
+#if defined(__FMA__)
+  const S r2 = std::fma(ry, ry, rx * rx);
+  if constexpr (D == 3) return std::fma(rz, rz, r2);
+  return r2;
+#else
+  const S r2 = ry * ry + rx * rx;
+  if constexpr (D == 3) return rz * rz + r2;
+  return r2;
+#endif
+}
+
+/// Packed neighbours of one particle in one group (fluid or boundary): index and r_ij
+/// (r_z = 0 in 2D); |r_ij|^2 is squared_distance<D>(rx, ry, rz).
 template <class S, int Capacity = 512>
 struct NeighbourBuffer {
   static constexpr int capacity = Capacity;
@@ -24,7 +43,6 @@ struct NeighbourBuffer {
   alignas(64) S rx[Capacity + slack];
   alignas(64) S ry[Capacity + slack];
   alignas(64) S rz[Capacity + slack];
-  alignas(64) S r2[Capacity + slack];
   int n = 0;
   bool full() const { return n >= Capacity; }
 };
@@ -43,7 +61,9 @@ inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S z
     const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
     const __m512 vr2 = _mm512_set1_ps(r2max);
     const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    for (; j < je && !buf.full(); j += 16) {
+    // (n in a register: the stores through __m512i may alias buf.n)
+    int n = buf.n;
+    for (; j < je && n < buf.capacity; j += 16) {
       const std::size_t left = je - j;
       const __mmask16 valid = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1);
       const __m512 rx = _mm512_sub_ps(vx, _mm512_maskz_loadu_ps(valid, sx + j));
@@ -55,15 +75,14 @@ inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S z
         r2 = _mm512_fmadd_ps(rz, rz, r2);
       }
       const __mmask16 hit = _mm512_mask_cmp_ps_mask(valid, r2, vr2, _CMP_LT_OQ);
-      const int n = buf.n;
       _mm512_storeu_ps(buf.rx + n, _mm512_maskz_compress_ps(hit, rx));
       _mm512_storeu_ps(buf.ry + n, _mm512_maskz_compress_ps(hit, ry));
       _mm512_storeu_ps(buf.rz + n, _mm512_maskz_compress_ps(hit, rz));
-      _mm512_storeu_ps(buf.r2 + n, _mm512_maskz_compress_ps(hit, r2));
       const __m512i idx = _mm512_add_epi32(_mm512_set1_epi32(int(j)), lane);
       _mm512_storeu_si512(buf.j + n, _mm512_maskz_compress_epi32(hit, idx));
-      buf.n = n + __builtin_popcount(unsigned(hit));
+      n += __builtin_popcount(unsigned(hit));
     }
+    buf.n = n;
     return j < je ? j : je;
   }
 #endif
@@ -74,7 +93,8 @@ inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S z
     const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi);
     const __m512d vr2 = _mm512_set1_pd(r2max);
     const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    for (; j < je && !buf.full(); j += 8) {
+    int n = buf.n;
+    for (; j < je && n < buf.capacity; j += 8) {
       const std::size_t left = je - j;
       const __mmask8 valid = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1);
       const __m512d rx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(valid, sx + j));
@@ -86,29 +106,27 @@ inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S z
         r2 = _mm512_fmadd_pd(rz, rz, r2);
       }
       const __mmask8 hit = _mm512_mask_cmp_pd_mask(valid, r2, vr2, _CMP_LT_OQ);
-      const int n = buf.n;
       _mm512_storeu_pd(buf.rx + n, _mm512_maskz_compress_pd(hit, rx));
       _mm512_storeu_pd(buf.ry + n, _mm512_maskz_compress_pd(hit, ry));
       _mm512_storeu_pd(buf.rz + n, _mm512_maskz_compress_pd(hit, rz));
-      _mm512_storeu_pd(buf.r2 + n, _mm512_maskz_compress_pd(hit, r2));
       const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(int(j)), lane);
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(buf.j + n),
                           _mm256_maskz_compress_epi32(hit, idx));
-      buf.n = n + __builtin_popcount(unsigned(hit));
+      n += __builtin_popcount(unsigned(hit));
     }
+    buf.n = n;
     return j < je ? j : je;
   }
 #endif
   for (; j < je && !buf.full(); ++j) {
     const S rx = xi - sx[j], ry = yi - sy[j];
     const S rz = D == 3 ? zi - sz[j] : S(0);
-    const S r2 = rx * rx + ry * ry + rz * rz;
+    const S r2 = squared_distance<D>(rx, ry, rz);
     const int n = buf.n;
     buf.j[n] = std::uint32_t(j);
     buf.rx[n] = rx;
     buf.ry[n] = ry;
     buf.rz[n] = rz;
-    buf.r2[n] = r2;
     buf.n = n + (r2 < r2max ? 1 : 0);
   }
   return j;

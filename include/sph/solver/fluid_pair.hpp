@@ -110,7 +110,8 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
     // (a 64-bit index: GCC gathers with two vgatherqps per 16 lanes; the 32-bit index's single
     // vgatherdps measured 7 % slower on this Zen 4 machine, docs/performance.md)
     const std::size_t j = buf.j[k];
-    const S rx = buf.rx[k], ry = buf.ry[k], rz = buf.rz[k], r2 = buf.r2[k];
+    const S rx = buf.rx[k], ry = buf.ry[k], rz = buf.rz[k];
+    const S r2 = squared_distance<D>(rx, ry, rz);
     const S r = std::sqrt(r2);
     const S fac = kernel.grad_factor(r);  // 0 beyond the support: no mask needed
     const S vx = vxi - svx[j], vy = vyi - svy[j];

@@ -45,7 +45,7 @@ struct GhostPartialSums {
 
 /// Adds the packed neighbours in buf (which holds x_g - x_j: the sums are over its negative)
 /// to acc, and empties buf.
-template <class Kernel, std::floating_point S, int C>
+template <int D, class Kernel, std::floating_point S, int C>
 inline void add_ghost_neighbours(const Kernel& kernel, const S* rho, S mass,
                                  NeighbourBuffer<S, C>& buf, GhostPartialSums<S>& acc) {
   S vw = 0, vwx = 0, vwy = 0, vwz = 0, vfx = 0, vfy = 0, vfz = 0;
@@ -55,7 +55,7 @@ inline void add_ghost_neighbours(const Kernel& kernel, const S* rho, S mass,
   for (int k = 0; k < buf.n; ++k) {
     const std::size_t j = buf.j[k];
     const S rx = -buf.rx[k], ry = -buf.ry[k], rz = -buf.rz[k];
-    const S q = std::sqrt(buf.r2[k]);
+    const S q = std::sqrt(squared_distance<D>(buf.rx[k], buf.ry[k], buf.rz[k]));
     const S w = kernel.w(q), fac = kernel.grad_factor(q);
     const S vol = mass / rho[j];
     const S vwk = vol * w, vfk = vol * fac;
@@ -131,7 +131,7 @@ void ghost_node_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S
       if (grid.contains([&](int d) { return ghost[d]; })) {
         Runs<S, D> runs;
         const int nruns = collect_runs(s, grid, grid.coords([&](int d) { return ghost[d]; }), runs);
-        auto flush = [&] { add_ghost_neighbours(kernel, rho, mass, buf, acc); };
+        auto flush = [&] { add_ghost_neighbours<D>(kernel, rho, mass, buf, acc); };
         buf.n = 0;
         for (int r = 0; r < nruns; ++r) {
           const Run<S, D>& run = runs[std::size_t(r)];

@@ -37,7 +37,9 @@ void sps_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) 
 #pragma omp simd reduction(+ : g0, g1, g2, g3, g4, g5, g6, g7, g8)
         for (int q = 0; q < buf.n; ++q) {
           const std::size_t j = buf.j[q];
-          const S f = kernel.grad_factor(std::sqrt(buf.r2[q])) / rho[j];
+          const S f =
+              kernel.grad_factor(std::sqrt(squared_distance<D>(buf.rx[q], buf.ry[q], buf.rz[q]))) /
+              rho[j];
           const S wx = f * buf.rx[q], wy = f * buf.ry[q], wz = f * buf.rz[q];
           const S ux = vs[0][j] - vxi, uy = vs[1][j] - vyi;
           const S uz = D == 3 ? vs[2][j] - vzi : S(0);
