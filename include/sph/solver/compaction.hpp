@@ -1,10 +1,12 @@
 #pragma once
 /// \file
-/// Neighbour compaction, the first half of the two-phase pair loop: candidates from contiguous
-/// runs of a cell list are tested against the interaction radius, and those inside are packed
-/// (index and r_ij) into a small per-thread buffer that the physics loop then sweeps with
-/// every vector lane doing useful work. With a cell edge of R + skin only about one candidate
-/// in seven is a neighbour, so testing cheaply and computing only on hits is what pays.
+/// Neighbour compaction, the first half of the two-phase pair loop: candidates are tested
+/// against the interaction radius, and those inside are packed (index and r_ij) into a small
+/// per-thread buffer that the physics loop then sweeps with every vector lane doing useful
+/// work. With a cell edge of R + skin only about one candidate in seven is a neighbour, so
+/// testing cheaply and computing only on hits is what pays. The candidates are either a
+/// contiguous run of a particle array (compact_within) or a packed candidate list with their
+/// indices (compact_listed, cell_candidates.hpp).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -47,43 +49,49 @@ struct NeighbourBuffer {
   bool full() const { return n >= Capacity; }
 };
 
-/// Appends to buf every j in [jb, je) with |x_i - x_j|^2 < r2max; stops early (returning the
-/// first j not examined) when the buffer is full, so the caller can flush and resume.
-template <class S, int D, int C>
-inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S zi, const S* sx,
-                                                                 const S* sy, const S* sz,
-                                                                 std::size_t jb, std::size_t je,
-                                                                 S r2max,
-                                                                 NeighbourBuffer<S, C>& buf) {
-  std::size_t j = jb;
+/// Appends to buf every candidate k in [kb, ke) with |x_i - x_k|^2 < r2max, its index being k
+/// (sj == nullptr) or sj[k]; stops early (returning the first k not examined) when the buffer
+/// is full, so the caller can flush and resume. Listed: whether sj is used.
+template <bool Listed, class S, int D, int C>
+inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, const S* sx,
+                                                          const S* sy, const S* sz,
+                                                          [[maybe_unused]] const std::uint32_t* sj,
+                                                          std::size_t kb, std::size_t ke, S r2max,
+                                                          NeighbourBuffer<S, C>& buf) {
+  std::size_t k = kb;
+  // (n in a register: the stores through __m512i may alias buf.n)
+  int n = buf.n;
 #if defined(__AVX512F__)
   if constexpr (std::is_same_v<S, float>) {
     const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
     const __m512 vr2 = _mm512_set1_ps(r2max);
     const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    // (n in a register: the stores through __m512i may alias buf.n)
-    int n = buf.n;
-    for (; j < je && n < buf.capacity; j += 16) {
-      const std::size_t left = je - j;
+    for (; k < ke && n < buf.capacity; k += 16) {
+      const std::size_t left = ke - k;
       const __mmask16 valid = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1);
-      const __m512 rx = _mm512_sub_ps(vx, _mm512_maskz_loadu_ps(valid, sx + j));
-      const __m512 ry = _mm512_sub_ps(vy, _mm512_maskz_loadu_ps(valid, sy + j));
+      const __m512 rx = _mm512_sub_ps(vx, _mm512_maskz_loadu_ps(valid, sx + k));
+      const __m512 ry = _mm512_sub_ps(vy, _mm512_maskz_loadu_ps(valid, sy + k));
       __m512 r2 = _mm512_fmadd_ps(ry, ry, _mm512_mul_ps(rx, rx));
       __m512 rz = _mm512_setzero_ps();
       if constexpr (D == 3) {
-        rz = _mm512_sub_ps(vz, _mm512_maskz_loadu_ps(valid, sz + j));
+        rz = _mm512_sub_ps(vz, _mm512_maskz_loadu_ps(valid, sz + k));
         r2 = _mm512_fmadd_ps(rz, rz, r2);
       }
       const __mmask16 hit = _mm512_mask_cmp_ps_mask(valid, r2, vr2, _CMP_LT_OQ);
       _mm512_storeu_ps(buf.rx + n, _mm512_maskz_compress_ps(hit, rx));
       _mm512_storeu_ps(buf.ry + n, _mm512_maskz_compress_ps(hit, ry));
       _mm512_storeu_ps(buf.rz + n, _mm512_maskz_compress_ps(hit, rz));
-      const __m512i idx = _mm512_add_epi32(_mm512_set1_epi32(int(j)), lane);
+      __m512i idx;
+      if constexpr (Listed) {
+        idx = _mm512_maskz_loadu_epi32(valid, sj + k);
+      } else {
+        idx = _mm512_add_epi32(_mm512_set1_epi32(int(k)), lane);
+      }
       _mm512_storeu_si512(buf.j + n, _mm512_maskz_compress_epi32(hit, idx));
       n += __builtin_popcount(unsigned(hit));
     }
     buf.n = n;
-    return j < je ? j : je;
+    return k < ke ? k : ke;
   }
 #endif
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -93,43 +101,63 @@ inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S z
     const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi);
     const __m512d vr2 = _mm512_set1_pd(r2max);
     const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    int n = buf.n;
-    for (; j < je && n < buf.capacity; j += 8) {
-      const std::size_t left = je - j;
+    for (; k < ke && n < buf.capacity; k += 8) {
+      const std::size_t left = ke - k;
       const __mmask8 valid = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1);
-      const __m512d rx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(valid, sx + j));
-      const __m512d ry = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(valid, sy + j));
+      const __m512d rx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(valid, sx + k));
+      const __m512d ry = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(valid, sy + k));
       __m512d r2 = _mm512_fmadd_pd(ry, ry, _mm512_mul_pd(rx, rx));
       __m512d rz = _mm512_setzero_pd();
       if constexpr (D == 3) {
-        rz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(valid, sz + j));
+        rz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(valid, sz + k));
         r2 = _mm512_fmadd_pd(rz, rz, r2);
       }
       const __mmask8 hit = _mm512_mask_cmp_pd_mask(valid, r2, vr2, _CMP_LT_OQ);
       _mm512_storeu_pd(buf.rx + n, _mm512_maskz_compress_pd(hit, rx));
       _mm512_storeu_pd(buf.ry + n, _mm512_maskz_compress_pd(hit, ry));
       _mm512_storeu_pd(buf.rz + n, _mm512_maskz_compress_pd(hit, rz));
-      const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(int(j)), lane);
+      __m256i idx;
+      if constexpr (Listed) {
+        idx = _mm256_maskz_loadu_epi32(valid, sj + k);
+      } else {
+        idx = _mm256_add_epi32(_mm256_set1_epi32(int(k)), lane);
+      }
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(buf.j + n),
                           _mm256_maskz_compress_epi32(hit, idx));
       n += __builtin_popcount(unsigned(hit));
     }
     buf.n = n;
-    return j < je ? j : je;
+    return k < ke ? k : ke;
   }
 #endif
-  for (; j < je && !buf.full(); ++j) {
-    const S rx = xi - sx[j], ry = yi - sy[j];
-    const S rz = D == 3 ? zi - sz[j] : S(0);
+  for (; k < ke && n < buf.capacity; ++k) {
+    const S rx = xi - sx[k], ry = yi - sy[k];
+    const S rz = D == 3 ? zi - sz[k] : S(0);
     const S r2 = squared_distance<D>(rx, ry, rz);
-    const int n = buf.n;
-    buf.j[n] = std::uint32_t(j);
+    if constexpr (Listed) {
+      buf.j[n] = sj[k];
+    } else {
+      buf.j[n] = std::uint32_t(k);
+    }
     buf.rx[n] = rx;
     buf.ry[n] = ry;
     buf.rz[n] = rz;
-    buf.n = n + (r2 < r2max ? 1 : 0);
+    n += r2 < r2max ? 1 : 0;
   }
-  return j;
+  buf.n = n;
+  return k;
+}
+
+/// Appends to buf every j in [jb, je) of the particle arrays (sx, sy, sz) with
+/// |x_i - x_j|^2 < r2max; stops early (returning the first j not examined) when the buffer is
+/// full, so the caller can flush and resume.
+template <class S, int D, int C>
+inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S zi, const S* sx,
+                                                                 const S* sy, const S* sz,
+                                                                 std::size_t jb, std::size_t je,
+                                                                 S r2max,
+                                                                 NeighbourBuffer<S, C>& buf) {
+  return compact<false, S, D>(xi, yi, zi, sx, sy, sz, nullptr, jb, je, r2max, buf);
 }
 
 }  // namespace sph::detail

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <limits>
 #include <sph/neighbour/cell_grid.hpp>
+#include <sph/solver/cell_candidates.hpp>
 #include <sph/solver/fluid_pair.hpp>
 #include <sph/solver/pair_loop.hpp>
 
@@ -43,13 +44,28 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
     S t_amax2 = 0, t_mu = 0, t_v2 = 0, t_r2 = std::numeric_limits<S>::max();
     double t_pairs = 0;
     NeighbourBuffer<S> fluid_buf, bound_buf;
+    CandidateList<S> fluid_list, bound_list;
     std::size_t t_closest = 0;
 #pragma omp for schedule(dynamic, 8) nowait
     for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
       const std::size_t cell = s.fluid_cells[std::size_t(ci)];
       Runs<S, D> runs;
       const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
-      for (std::size_t k = s.fluid_bins.begin(cell); k < s.fluid_bins.end(cell); ++k) {
+      const std::size_t kb = s.fluid_bins.begin(cell), ke = s.fluid_bins.end(cell);
+      const CellBox<S> box = cell_box(s, nb + kb, nb + ke, R);
+      fluid_list.n = 0;
+      bound_list.n = 0;
+      const S* sx = src.x[0];
+      const S* sy = src.x[1];
+      const S* sz = src.x[D - 1];
+      for (int r = 0; r < nruns; ++r) {
+        const Run<S, D>& run = runs[std::size_t(r)];
+        append_near_box<S, D>(box, run.shift, sx, sy, sz, nb + run.fb, nb + run.fe, fluid_list);
+        append_near_box<S, D>(box, run.shift, sx, sy, sz, ghost0 + run.gb, ghost0 + run.ge,
+                              fluid_list);
+        append_near_box<S, D>(box, run.shift, sx, sy, sz, run.bb, run.be, bound_list);
+      }
+      for (std::size_t k = kb; k < ke; ++k) {
         const std::size_t i = nb + k;
         FluidSums<S> sums;
         fluid_buf.n = 0;
@@ -62,17 +78,9 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
           fluid_pair_sums<false>(c, s, h, i, src, bound_buf, sums);
           bound_buf.n = 0;
         };
-        for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
-          const S* sx = src.x[0];
-          const S* sy = src.x[1];
-          const S* sz = src.x[D - 1];
-          gather_within<S, D>(xi, yi, zi, sx, sy, sz, nb + run.fb, nb + run.fe, r2max, fluid_buf,
-                              flush_fluid);
-          gather_within<S, D>(xi, yi, zi, sx, sy, sz, ghost0 + run.gb, ghost0 + run.ge, r2max,
-                              fluid_buf, flush_fluid);
-          gather_within<S, D>(xi, yi, zi, sx, sy, sz, run.bb, run.be, r2max, bound_buf,
-                              flush_bound);
-        });
+        const S xi = sx[i], yi = sy[i], zi = D == 3 ? sz[i] : S(0);
+        gather_listed<S, D>(xi, yi, zi, fluid_list, r2max, fluid_buf, flush_fluid);
+        gather_listed<S, D>(xi, yi, zi, bound_list, r2max, bound_buf, flush_bound);
         fluid_pair_sums<true>(c, s, h, i, src, fluid_buf, sums);
         fluid_pair_sums<false>(c, s, h, i, src, bound_buf, sums);
         const S acc[3] = {mass * sums.ax + g[0], mass * sums.ay + g[1],
