@@ -23,11 +23,15 @@ void boundary_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S m
   const auto& kernel = c.kernel;
   const auto& boundary = c.boundary;
   const S r2max = R * R;
-  const std::size_t nb = s.nb, ghost0 = s.nb + s.nf;
-  parallel_over_cells<S>(s.boundary_cells, [&](std::size_t cell, NeighbourBuffer<S>* buffer) {
+  parallel_over_cells<S>(s.boundary_cells, [&](std::size_t cell, PairScratch<S>* scratch) {
     Runs<S, D> runs;
     const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
-    NeighbourBuffer<S>& buf = *buffer;
+    NeighbourBuffer<S>& buf = scratch->buffer;
+    CandidateList<S>& list = scratch->list;
+    const std::size_t ib = s.boundary_bins.begin(cell), ie = s.boundary_bins.end(cell);
+    list.n = 0;
+    append_runs(s, cell_box(s, ib, ie, R), runs, nruns,
+                std::array{RunGroup::fluid, RunGroup::ghost}, list);
     auto sweep = [&](S& dr) {
 #pragma omp simd reduction(+ : dr)
       for (int k = 0; k < buf.n; ++k) {
@@ -41,15 +45,11 @@ void boundary_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S m
       }
       buf.n = 0;
     };
-    for (std::size_t i = s.boundary_bins.begin(cell); i < s.boundary_bins.end(cell); ++i) {
+    for (std::size_t i = ib; i < ie; ++i) {
       S dr = 0;
       buf.n = 0;
-      for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
-        auto flush = [&] { sweep(dr); };
-        gather_within<S, D>(xi, yi, zi, fx, fy, fz, nb + run.fb, nb + run.fe, r2max, buf, flush);
-        gather_within<S, D>(xi, yi, zi, fx, fy, fz, ghost0 + run.gb, ghost0 + run.ge, r2max, buf,
-                            flush);
-      });
+      gather_listed<S, D>(fx[i], fy[i], D == 3 ? fz[i] : S(0), list, r2max, buf,
+                          [&] { sweep(dr); });
       sweep(dr);
       s.drho[i] = mass * dr;
     }

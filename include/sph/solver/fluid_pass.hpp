@@ -8,7 +8,6 @@
 #include <cstddef>
 #include <limits>
 #include <sph/neighbour/cell_grid.hpp>
-#include <sph/solver/cell_candidates.hpp>
 #include <sph/solver/fluid_pair.hpp>
 #include <sph/solver/pair_loop.hpp>
 
@@ -32,7 +31,7 @@ template <class Comp, class Store, std::floating_point S, int D>
 FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass, S h,
                               const Vec<S, D>& g) {
   const auto src = source(s);
-  const std::size_t nb = s.nb, ghost0 = s.nb + s.nf;
+  const std::size_t nb = s.nb;
   FluidPassResult<S> result;
   const std::ptrdiff_t nc = std::ptrdiff_t(s.fluid_cells.size());
   const S r2max = R * R;
@@ -55,16 +54,11 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
       const CellBox<S> box = cell_box(s, nb + kb, nb + ke, R);
       fluid_list.n = 0;
       bound_list.n = 0;
+      append_runs(s, box, runs, nruns, std::array{RunGroup::fluid, RunGroup::ghost}, fluid_list);
+      append_runs(s, box, runs, nruns, std::array{RunGroup::boundary}, bound_list);
       const S* sx = src.x[0];
       const S* sy = src.x[1];
       const S* sz = src.x[D - 1];
-      for (int r = 0; r < nruns; ++r) {
-        const Run<S, D>& run = runs[std::size_t(r)];
-        append_near_box<S, D>(box, run.shift, sx, sy, sz, nb + run.fb, nb + run.fe, fluid_list);
-        append_near_box<S, D>(box, run.shift, sx, sy, sz, ghost0 + run.gb, ghost0 + run.ge,
-                              fluid_list);
-        append_near_box<S, D>(box, run.shift, sx, sy, sz, run.bb, run.be, bound_list);
-      }
       for (std::size_t k = kb; k < ke; ++k) {
         const std::size_t i = nb + k;
         FluidSums<S> sums;

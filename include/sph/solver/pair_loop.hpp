@@ -1,14 +1,16 @@
 #pragma once
 /// \file
 /// The pair-loop machinery every pass shares, written once: the neighbour runs of a cell in
-/// each particle group, the gather of candidates within R into a packed buffer (flushed into
-/// the pass's per-pair body when full), and the parallel loop over cells.
+/// each particle group, the candidate list of a cell gathered from them (cell_candidates.hpp),
+/// the gather of candidates within R into a packed buffer (flushed into the pass's per-pair
+/// body when full), and the parallel loop over cells.
 ///
 /// Each particle sums over its own neighbours (no write conflicts, no atomics), so results do
 /// not depend on the number of threads.
 #include <array>
 #include <cstddef>
 #include <sph/neighbour/cell_grid.hpp>
+#include <sph/solver/cell_candidates.hpp>
 #include <sph/solver/compaction.hpp>
 #include <utility>
 #include <vector>
@@ -48,17 +50,30 @@ int collect_runs(const Store& s, const CellGrid<S, D>& grid,
   return nruns;
 }
 
-/// Calls f(run, xi, yi, zi) for each of the nruns runs, with particle i's position shifted
-/// by the run's periodic shift (zi = 0 in 2D).
-template <class Store, std::floating_point S, int D, class F>
-inline __attribute__((always_inline)) void for_each_shifted_run(const Store& s, std::size_t i,
-                                                                const Runs<S, D>& runs, int nruns,
-                                                                F&& f) {
+/// A particle group of a neighbour run.
+enum class RunGroup { fluid, boundary, ghost };
+
+/// Appends to list the candidates near box of the groups of each of the nruns runs, run after
+/// run and within a run in the order of groups: the order in which a particle visited its
+/// runs, so that its packed neighbours keep the order of its sums.
+template <class Store, std::floating_point S, int D, std::size_t G>
+void append_runs(const Store& s, const CellBox<S>& box, const Runs<S, D>& runs, int nruns,
+                 const std::array<RunGroup, G>& groups, CandidateList<S>& list) {
+  const S* sx = s.x[0].data();
+  const S* sy = s.x[1].data();
+  const S* sz = s.x[D - 1].data();
+  const std::size_t nb = s.nb, ghost0 = s.nb + s.nf;
   for (int r = 0; r < nruns; ++r) {
     const Run<S, D>& run = runs[std::size_t(r)];
-    const S xi = s.x[0][i] - run.shift[0], yi = s.x[1][i] - run.shift[1];
-    const S zi = D == 3 ? s.x[D - 1][i] - run.shift[D - 1] : S(0);
-    f(run, xi, yi, zi);
+    for (const RunGroup g : groups) {
+      if (g == RunGroup::fluid) {
+        append_near_box<S, D>(box, run.shift, sx, sy, sz, nb + run.fb, nb + run.fe, list);
+      } else if (g == RunGroup::boundary) {
+        append_near_box<S, D>(box, run.shift, sx, sy, sz, run.bb, run.be, list);
+      } else {
+        append_near_box<S, D>(box, run.shift, sx, sy, sz, ghost0 + run.gb, ghost0 + run.ge, list);
+      }
+    }
   }
 }
 
@@ -75,16 +90,24 @@ inline __attribute__((always_inline)) void gather_within(S xi, S yi, S zi, const
   }
 }
 
-/// Calls f(cell, &buffer) for every cell in cells, in parallel over cells, each thread with
-/// its own neighbour buffer.
+/// What each thread of a pair loop reuses from cell to cell: the packed neighbours of one
+/// particle and the candidate list of one cell.
+template <std::floating_point S>
+struct PairScratch {
+  NeighbourBuffer<S> buffer;
+  CandidateList<S> list;
+};
+
+/// Calls f(cell, &scratch) for every cell in cells, in parallel over cells, each thread with
+/// its own scratch.
 template <std::floating_point S, class F>
 void parallel_over_cells(const std::vector<std::size_t>& cells, F&& f) {
   const std::ptrdiff_t nc = std::ptrdiff_t(cells.size());
 #pragma omp parallel
   {
-    NeighbourBuffer<S> buffer;
+    PairScratch<S> scratch;
 #pragma omp for schedule(dynamic, 8)
-    for (std::ptrdiff_t ci = 0; ci < nc; ++ci) f(cells[std::size_t(ci)], &buffer);
+    for (std::ptrdiff_t ci = 0; ci < nc; ++ci) f(cells[std::size_t(ci)], &scratch);
   }
 }
 

@@ -18,16 +18,21 @@ namespace sph::detail {
 template <class Comp, class Store, std::floating_point S, int D>
 void sps_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) {
   const S r2max = R * R;
-  const std::size_t nb = s.nb, ghost0 = s.nb + s.nf;
+  const std::size_t nb = s.nb;
   const S* xs[3] = {s.x[0].data(), s.x[1].data(), s.x[D - 1].data()};
   const S* vs[3] = {s.v[0].data(), s.v[1].data(), s.v[D - 1].data()};
   const S* rho = s.rho.data();
   const auto& kernel = c.kernel;
-  parallel_over_cells<S>(s.fluid_cells, [&](std::size_t cell, NeighbourBuffer<S>* buffer) {
+  parallel_over_cells<S>(s.fluid_cells, [&](std::size_t cell, PairScratch<S>* scratch) {
     Runs<S, D> runs;
     const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
-    NeighbourBuffer<S>& buf = *buffer;
-    for (std::size_t k = s.fluid_bins.begin(cell); k < s.fluid_bins.end(cell); ++k) {
+    NeighbourBuffer<S>& buf = scratch->buffer;
+    CandidateList<S>& list = scratch->list;
+    const std::size_t kb = s.fluid_bins.begin(cell), ke = s.fluid_bins.end(cell);
+    list.n = 0;
+    append_runs(s, cell_box(s, nb + kb, nb + ke, R), runs, nruns,
+                std::array{RunGroup::fluid, RunGroup::boundary, RunGroup::ghost}, list);
+    for (std::size_t k = kb; k < ke; ++k) {
       const std::size_t i = nb + k;
       const S vxi = vs[0][i], vyi = vs[1][i], vzi = D == 3 ? vs[2][i] : S(0);
       // G_ab = sum_b (m_b/rho_b) (v_b - v_a)_a (grad_a W)_b, accumulated without m.
@@ -58,13 +63,7 @@ void sps_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) 
         buf.n = 0;
       };
       buf.n = 0;
-      for_each_shifted_run(s, i, runs, nruns, [&](const Run<S, D>& run, S xi, S yi, S zi) {
-        gather_within<S, D>(xi, yi, zi, xs[0], xs[1], xs[2], nb + run.fb, nb + run.fe, r2max, buf,
-                            sweep);
-        gather_within<S, D>(xi, yi, zi, xs[0], xs[1], xs[2], run.bb, run.be, r2max, buf, sweep);
-        gather_within<S, D>(xi, yi, zi, xs[0], xs[1], xs[2], ghost0 + run.gb, ghost0 + run.ge,
-                            r2max, buf, sweep);
-      });
+      gather_listed<S, D>(xs[0][i], xs[1][i], D == 3 ? xs[2][i] : S(0), list, r2max, buf, sweep);
       sweep();
       Mat<S, D> grad;
       for (int a = 0; a < D; ++a) {
