@@ -6,7 +6,7 @@
 /// work. With a cell edge of R + skin only about one candidate in seven is a neighbour, so
 /// testing cheaply and computing only on hits is what pays. The candidates are either a
 /// contiguous run of a particle array (compact_within) or a packed candidate list with their
-/// indices (compact_listed, cell_candidates.hpp).
+/// indices (compact<true>, cell_candidates.hpp).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
