@@ -75,6 +75,8 @@ inline decltype(auto) pair_viscosity(const V& visc) {
 template <bool JFluid, class Comp, class Store, class Src, std::floating_point S>
 inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, const Src& src,
                             const NeighbourBuffer<S>& buf, FluidSums<S>& out) {
+  // (most fluid particles have no boundary neighbour: skip the set-up and the reductions)
+  if (buf.n == 0) return;
   using ViscosityT = typename Comp::viscosity_type;
   constexpr int D = int(Store::Vector::RowsAtCompileTime);
   constexpr int tau_size = Store::tau_size;
