@@ -54,24 +54,33 @@ struct CellBox {
   S reach2 = 0;
 };
 
-/// The box of the particles [ib, ie) of s (a non-empty range) at their current positions;
-/// reach2 is (R + margin)^2, the margin (16 units in the last place of the largest coordinate)
-/// being more than the rounding of any pair distance computed near the box: a candidate the
-/// box test drops is never within R of a particle of the box, as computed by the pair test.
+/// Sets box.reach2 to (R + margin)^2 for the box's lo and hi (axes [0, D)), the margin (16
+/// units in the last place of the largest coordinate) being more than the rounding of any pair
+/// distance computed near the box: a candidate the box test drops is never within R of a point
+/// of the box, as computed by the pair test.
+template <int D, std::floating_point S>
+void set_reach(CellBox<S>& box, S R) {
+  S extent = R;
+  for (int d = 0; d < D; ++d) {
+    extent = std::max({extent, std::abs(box.lo[std::size_t(d)]), std::abs(box.hi[std::size_t(d)])});
+  }
+  const S reach = R + 16 * std::numeric_limits<S>::epsilon() * extent;
+  box.reach2 = reach * reach;
+}
+
+/// The box of the particles [ib, ie) of s (a non-empty range) at their current positions,
+/// with the reach of set_reach.
 template <class Store, std::floating_point S>
 CellBox<S> cell_box(const Store& s, std::size_t ib, std::size_t ie, S R) {
   constexpr int D = int(Store::Vector::RowsAtCompileTime);
   CellBox<S> box;
-  S extent = R;
   for (int d = 0; d < D; ++d) {
     const S* x = s.x[std::size_t(d)].data();
     const auto [lo, hi] = std::minmax_element(x + ib, x + ie);
     box.lo[std::size_t(d)] = *lo;
     box.hi[std::size_t(d)] = *hi;
-    extent = std::max({extent, std::abs(*lo), std::abs(*hi)});
   }
-  const S reach = R + 16 * std::numeric_limits<S>::epsilon() * extent;
-  box.reach2 = reach * reach;
+  set_reach<D>(box, R);
   return box;
 }
 

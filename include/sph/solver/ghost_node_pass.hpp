@@ -6,12 +6,17 @@
 /// the particle's density. The pointwise physics is the component's; this file sums, with the
 /// fluid pass's two phases (pair_loop.hpp): candidates packed into a buffer, then a loop over
 /// the buffer that the compiler vectorises.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <sph/boundary/concepts.hpp>
 #include <sph/core/types.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/solver/pair_loop.hpp>
+#include <vector>
 
 namespace sph::detail {
 
@@ -100,52 +105,87 @@ inline void add_ghost_neighbours(const Kernel& kernel, const S* rho, S mass,
 /// Sets the density of every boundary particle b in [0, nb) with owned(b) from its ghost node
 /// x_b + s.ghost_offset (the fluid and mirror ghosts within R of it); a ghost node outside the
 /// domain has no fluid near it. The result is admitted by the boundary component
-/// (admissible_density). Each particle sums its own neighbours in a fixed order, so the result
-/// does not depend on the number of threads. A distributed run leaves its halo copies (not
-/// owned) to their owners, whose halo holds every ghost node's neighbours.
+/// (admissible_density). The ghost nodes are grouped by the cell they lie in, and each group
+/// shares one candidate list (cell_candidates.hpp), gathered from the runs of that cell near
+/// the box of the group's nodes. Each particle sums its own neighbours in the order of the runs,
+/// so the result does not depend on the number of threads or on the grouping. A distributed run
+/// leaves its halo copies (not owned) to their owners, whose halo holds every ghost node's
+/// neighbours.
 template <class Comp, class Store, std::floating_point S, int D, class Owned>
 void ghost_node_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass,
                      Owned&& owned) {
   const auto& kernel = c.kernel;
   const auto& boundary = c.boundary;
   const S r2max = R * R;
-  const S* fx = s.x[0].data();
-  const S* fy = s.x[1].data();
-  const S* fz = s.x[D - 1].data();
   const S* rho = s.rho.data();
-  const std::size_t f0 = s.nb, g0 = s.nb + s.nf;
-  const std::ptrdiff_t nb = std::ptrdiff_t(s.nb);
-#pragma omp parallel
-  {
-    NeighbourBuffer<S> buf;
-#pragma omp for schedule(dynamic, 64)
-    for (std::ptrdiff_t bi = 0; bi < nb; ++bi) {
-      const std::size_t b = std::size_t(bi);
-      if (!owned(b)) continue;
-      Vec<S, D> offset, ghost;
-      for (int d = 0; d < D; ++d) {
-        offset[d] = s.ghost_offset[std::size_t(d)][b];
-        ghost[d] = s.x[std::size_t(d)][b] + offset[d];
-      }
-      GhostPartialSums<S> acc;
-      if (grid.contains([&](int d) { return ghost[d]; })) {
-        Runs<S, D> runs;
-        const int nruns = collect_runs(s, grid, grid.coords([&](int d) { return ghost[d]; }), runs);
-        auto flush = [&] { add_ghost_neighbours<D>(kernel, rho, mass, buf, acc); };
-        buf.n = 0;
-        for (int r = 0; r < nruns; ++r) {
-          const Run<S, D>& run = runs[std::size_t(r)];
-          const S xi = ghost[0] - run.shift[0], yi = ghost[1] - run.shift[1];
-          const S zi = D == 3 ? ghost[D - 1] - run.shift[D - 1] : S(0);
-          gather_within<S, D>(xi, yi, zi, fx, fy, fz, f0 + run.fb, f0 + run.fe, r2max, buf, flush);
-          gather_within<S, D>(xi, yi, zi, fx, fy, fz, g0 + run.gb, g0 + run.ge, r2max, buf, flush);
-        }
-        flush();
-      }
-      s.rho[b] =
-          boundary.admissible_density(boundary.density(acc.template assemble<D>(mass), -offset));
+  const std::size_t nb = s.nb, cells = grid.cell_count();
+  auto ghost_of = [&](std::size_t b) {
+    Vec<S, D> ghost;
+    for (int d = 0; d < D; ++d)
+      ghost[d] = s.x[std::size_t(d)][b] + s.ghost_offset[std::size_t(d)][b];
+    return ghost;
+  };
+  auto set_density = [&](std::size_t b, const GhostPartialSums<S>& acc) {
+    Vec<S, D> offset;
+    for (int d = 0; d < D; ++d) offset[d] = s.ghost_offset[std::size_t(d)][b];
+    s.rho[b] =
+        boundary.admissible_density(boundary.density(acc.template assemble<D>(mass), -offset));
+  };
+  // key: the cell of b's ghost node; `cells` for a node outside the grid, cells + 1 for a halo
+  // copy, which is left to its owner
+  CellBins groups;
+  groups.keys.resize(nb);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t bi = 0; bi < std::ptrdiff_t(nb); ++bi) {
+    const std::size_t b = std::size_t(bi);
+    const Vec<S, D> ghost = ghost_of(b);
+    std::size_t key = cells + 1;
+    if (owned(b)) {
+      key = grid.contains([&](int d) { return ghost[d]; })
+                ? grid.linear(grid.coords([&](int d) { return ghost[d]; }))
+                : cells;
     }
+    groups.keys[b] = std::uint32_t(key);
   }
+  groups.sort(cells + 2);
+  for (std::size_t k = groups.begin(cells); k < groups.end(cells); ++k) {
+    set_density(groups.order[k], GhostPartialSums<S>{});
+  }
+  std::vector<std::size_t> occupied;
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    if (groups.end(cell) > groups.begin(cell)) occupied.push_back(cell);
+  }
+  parallel_over_cells<S>(occupied, [&](std::size_t cell, PairScratch<S>* scratch) {
+    NeighbourBuffer<S>& buf = scratch->buffer;
+    CandidateList<S>& list = scratch->list;
+    CellBox<S> box;
+    for (int d = 0; d < D; ++d) {
+      box.lo[std::size_t(d)] = std::numeric_limits<S>::max();
+      box.hi[std::size_t(d)] = std::numeric_limits<S>::lowest();
+    }
+    for (std::size_t k = groups.begin(cell); k < groups.end(cell); ++k) {
+      const Vec<S, D> ghost = ghost_of(groups.order[k]);
+      for (int d = 0; d < D; ++d) {
+        box.lo[std::size_t(d)] = std::min(box.lo[std::size_t(d)], ghost[d]);
+        box.hi[std::size_t(d)] = std::max(box.hi[std::size_t(d)], ghost[d]);
+      }
+    }
+    set_reach<D>(box, R);
+    Runs<S, D> runs;
+    const int nruns = collect_runs(s, grid, grid.coords_of_linear(cell), runs);
+    list.n = 0;
+    append_runs(s, box, runs, nruns, std::array{RunGroup::fluid, RunGroup::ghost}, list);
+    for (std::size_t k = groups.begin(cell); k < groups.end(cell); ++k) {
+      const std::size_t b = groups.order[k];
+      const Vec<S, D> ghost = ghost_of(b);
+      GhostPartialSums<S> acc;
+      buf.n = 0;
+      gather_listed<S, D>(ghost[0], ghost[1], D == 3 ? ghost[D - 1] : S(0), list, r2max, buf,
+                          [&] { add_ghost_neighbours<D>(kernel, rho, mass, buf, acc); });
+      add_ghost_neighbours<D>(kernel, rho, mass, buf, acc);
+      set_density(b, acc);
+    }
+  });
 }
 
 }  // namespace sph::detail
