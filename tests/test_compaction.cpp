@@ -1,4 +1,4 @@
-/// detail::compact_within, the first phase of every pair loop, against a brute-force selection:
+/// detail::compact, the first phase of every pair loop, against a brute-force selection:
 /// float and double (each with its AVX-512 path where the build has one, else the scalar loop),
 /// 2D and 3D, runs of every length from 0 to 40 (the vector remainder), and a small buffer that
 /// fills up, so that the flush-and-resume protocol is exercised.
@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <random>
 #include <sph/solver/cell_candidates.hpp>
 #include <sph/solver/compaction.hpp>
@@ -31,6 +32,9 @@ void compaction_matches_brute_force() {
     } while (std::abs(double(x[k]) * x[k] + double(y[k]) * y[k] + double(z[k]) * z[k] -
                       double(r2max)) < 1e-4);
   }
+  // the index of candidate k is sj[k] (a list's particle index), not k itself
+  std::vector<std::uint32_t> sj(x.size());
+  for (std::size_t k = 0; k < sj.size(); ++k) sj[k] = std::uint32_t(1000 + 3 * k);
   long checked = 0;
   for (std::size_t jb = 0; jb < 60; jb += 7) {
     for (std::size_t len = 0; len <= 40; ++len) {
@@ -44,7 +48,9 @@ void compaction_matches_brute_force() {
       std::vector<std::size_t> found;
       auto flush = [&] {
         for (int k = 0; k < buf.n; ++k) {
-          const std::size_t j = buf.j[k];
+          REQUIRE(buf.j[k] >= 1000);
+          REQUIRE((buf.j[k] - 1000) % 3 == 0);
+          const std::size_t j = (buf.j[k] - 1000) / 3;
           REQUIRE(j >= jb);
           REQUIRE(j < je);
           CHECK(buf.rx[k] == -x[j]);
@@ -58,8 +64,8 @@ void compaction_matches_brute_force() {
         buf.n = 0;
       };
       for (std::size_t j = jb; j < je;) {
-        j = sph::detail::compact_within<S, D>(S(0), S(0), S(0), x.data(), y.data(), z.data(), j, je,
-                                              r2max, buf);
+        j = sph::detail::compact<S, D>(S(0), S(0), S(0), x.data(), y.data(), z.data(), sj.data(), j,
+                                       je, r2max, buf);
         if (buf.full()) flush();
       }
       flush();
@@ -131,8 +137,8 @@ void cell_candidates_match_brute_force(bool shifted) {
       buf.n = 0;
     };
     for (std::size_t k = 0; k < list.n;) {
-      k = sph::detail::compact<true, S, D>(xi, yi, zi, list.x.data(), list.y.data(), list.z.data(),
-                                           list.j.data(), k, list.n, r2max, buf);
+      k = sph::detail::compact<S, D>(xi, yi, zi, list.x.data(), list.y.data(), list.z.data(),
+                                     list.j.data(), k, list.n, r2max, buf);
       if (buf.full()) flush();
     }
     flush();

@@ -164,8 +164,8 @@ inline __attribute__((always_inline)) void gather_listed(S xi, S yi, S zi,
                                                          const CandidateList<S>& list, S r2max,
                                                          NeighbourBuffer<S>& buf, Flush&& flush) {
   for (std::size_t k = 0; k < list.n;) {
-    k = compact<true, S, D>(xi, yi, zi, list.x.data(), list.y.data(), list.z.data(), list.j.data(),
-                            k, list.n, r2max, buf);
+    k = compact<S, D>(xi, yi, zi, list.x.data(), list.y.data(), list.z.data(), list.j.data(), k,
+                      list.n, r2max, buf);
     if (buf.full()) flush();
   }
 }

@@ -4,9 +4,8 @@
 /// against the interaction radius, and those inside are packed (index and r_ij) into a small
 /// per-thread buffer that the physics loop then sweeps with every vector lane doing useful
 /// work. With a cell edge of R + skin only about one candidate in seven is a neighbour, so
-/// testing cheaply and computing only on hits is what pays. The candidates are either a
-/// contiguous run of a particle array (compact_within) or a packed candidate list with their
-/// indices (compact<true>, cell_candidates.hpp).
+/// testing cheaply and computing only on hits is what pays. The candidates are a cell's packed
+/// candidate list (cell_candidates.hpp): positions and indices.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -49,14 +48,14 @@ struct NeighbourBuffer {
   bool full() const { return n >= Capacity; }
 };
 
-/// Appends to buf every candidate k in [kb, ke) with |x_i - x_k|^2 < r2max, its index being k
-/// (sj == nullptr) or sj[k]; stops early (returning the first k not examined) when the buffer
-/// is full, so the caller can flush and resume. Listed: whether sj is used.
-template <bool Listed, class S, int D, int C>
+/// Appends to buf every candidate k in [kb, ke) of the arrays (sx, sy, sz, sj) with
+/// |x_i - x_k|^2 < r2max, as index sj[k] and r_ik; stops early (returning the first k not
+/// examined) when the buffer is full, so the caller can flush and resume.
+template <class S, int D, int C>
 inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, const S* sx,
                                                           const S* sy, const S* sz,
-                                                          [[maybe_unused]] const std::uint32_t* sj,
-                                                          std::size_t kb, std::size_t ke, S r2max,
+                                                          const std::uint32_t* sj, std::size_t kb,
+                                                          std::size_t ke, S r2max,
                                                           NeighbourBuffer<S, C>& buf) {
   std::size_t k = kb;
   // (n in a register: the stores through __m512i may alias buf.n)
@@ -65,7 +64,6 @@ inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, cons
   if constexpr (std::is_same_v<S, float>) {
     const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
     const __m512 vr2 = _mm512_set1_ps(r2max);
-    const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     for (; k < ke && n < buf.capacity; k += 16) {
       const std::size_t left = ke - k;
       const __mmask16 valid = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1);
@@ -81,12 +79,7 @@ inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, cons
       _mm512_storeu_ps(buf.rx + n, _mm512_maskz_compress_ps(hit, rx));
       _mm512_storeu_ps(buf.ry + n, _mm512_maskz_compress_ps(hit, ry));
       _mm512_storeu_ps(buf.rz + n, _mm512_maskz_compress_ps(hit, rz));
-      __m512i idx;
-      if constexpr (Listed) {
-        idx = _mm512_maskz_loadu_epi32(valid, sj + k);
-      } else {
-        idx = _mm512_add_epi32(_mm512_set1_epi32(int(k)), lane);
-      }
+      const __m512i idx = _mm512_maskz_loadu_epi32(valid, sj + k);
       _mm512_storeu_si512(buf.j + n, _mm512_maskz_compress_epi32(hit, idx));
       n += __builtin_popcount(unsigned(hit));
     }
@@ -100,7 +93,6 @@ inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, cons
   if constexpr (std::is_same_v<S, double>) {
     const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi);
     const __m512d vr2 = _mm512_set1_pd(r2max);
-    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     for (; k < ke && n < buf.capacity; k += 8) {
       const std::size_t left = ke - k;
       const __mmask8 valid = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1);
@@ -116,12 +108,7 @@ inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, cons
       _mm512_storeu_pd(buf.rx + n, _mm512_maskz_compress_pd(hit, rx));
       _mm512_storeu_pd(buf.ry + n, _mm512_maskz_compress_pd(hit, ry));
       _mm512_storeu_pd(buf.rz + n, _mm512_maskz_compress_pd(hit, rz));
-      __m256i idx;
-      if constexpr (Listed) {
-        idx = _mm256_maskz_loadu_epi32(valid, sj + k);
-      } else {
-        idx = _mm256_add_epi32(_mm256_set1_epi32(int(k)), lane);
-      }
+      const __m256i idx = _mm256_maskz_loadu_epi32(valid, sj + k);
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(buf.j + n),
                           _mm256_maskz_compress_epi32(hit, idx));
       n += __builtin_popcount(unsigned(hit));
@@ -134,11 +121,7 @@ inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, cons
     const S rx = xi - sx[k], ry = yi - sy[k];
     const S rz = D == 3 ? zi - sz[k] : S(0);
     const S r2 = squared_distance<D>(rx, ry, rz);
-    if constexpr (Listed) {
-      buf.j[n] = sj[k];
-    } else {
-      buf.j[n] = std::uint32_t(k);
-    }
+    buf.j[n] = sj[k];
     buf.rx[n] = rx;
     buf.ry[n] = ry;
     buf.rz[n] = rz;
@@ -146,18 +129,6 @@ inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, cons
   }
   buf.n = n;
   return k;
-}
-
-/// Appends to buf every j in [jb, je) of the particle arrays (sx, sy, sz) with
-/// |x_i - x_j|^2 < r2max; stops early (returning the first j not examined) when the buffer is
-/// full, so the caller can flush and resume.
-template <class S, int D, int C>
-inline __attribute__((always_inline)) std::size_t compact_within(S xi, S yi, S zi, const S* sx,
-                                                                 const S* sy, const S* sz,
-                                                                 std::size_t jb, std::size_t je,
-                                                                 S r2max,
-                                                                 NeighbourBuffer<S, C>& buf) {
-  return compact<false, S, D>(xi, yi, zi, sx, sy, sz, nullptr, jb, je, r2max, buf);
 }
 
 }  // namespace sph::detail

@@ -2,8 +2,7 @@
 /// \file
 /// The pair-loop machinery every pass shares, written once: the neighbour runs of a cell in
 /// each particle group, the candidate list of a cell gathered from them (cell_candidates.hpp),
-/// the gather of candidates within R into a packed buffer (flushed into the pass's per-pair
-/// body when full), and the parallel loop over cells.
+/// and the parallel loop over cells.
 ///
 /// Each particle sums over its own neighbours (no write conflicts, no atomics), so results do
 /// not depend on the number of threads.
@@ -74,19 +73,6 @@ void append_runs(const Store& s, const CellBox<S>& box, const Runs<S, D>& runs, 
         append_near_box<S, D>(box, run.shift, sx, sy, sz, ghost0 + run.gb, ghost0 + run.ge, list);
       }
     }
-  }
-}
-
-/// Appends to buf every candidate j in [jb, je) within R of (xi, yi, zi) (r2max = R^2), calling
-/// flush() whenever buf is full; flush must empty it.
-template <std::floating_point S, int D, class Flush>
-inline __attribute__((always_inline)) void gather_within(S xi, S yi, S zi, const S* sx, const S* sy,
-                                                         const S* sz, std::size_t jb,
-                                                         std::size_t je, S r2max,
-                                                         NeighbourBuffer<S>& buf, Flush&& flush) {
-  for (std::size_t j = jb; j < je;) {
-    j = compact_within<S, D>(xi, yi, zi, sx, sy, sz, j, je, r2max, buf);
-    if (buf.full()) flush();
   }
 }
 
