@@ -139,6 +139,50 @@ void append_near_box(const CellBox<S>& box, const Vec<S, D>& shift, const S* sx,
     return;
   }
 #endif
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  // the same for double, 8 lanes (indices as 8 32-bit lanes)
+  if constexpr (std::is_same_v<S, double>) {
+    const __m512d lo0 = _mm512_set1_pd(box.lo[0]), hi0 = _mm512_set1_pd(box.hi[0]);
+    const __m512d lo1 = _mm512_set1_pd(box.lo[1]), hi1 = _mm512_set1_pd(box.hi[1]);
+    const __m512d lo2 = _mm512_set1_pd(box.lo[2]), hi2 = _mm512_set1_pd(box.hi[2]);
+    const __m512d v0 = _mm512_set1_pd(s0), v1 = _mm512_set1_pd(s1), v2 = _mm512_set1_pd(s2);
+    const __m512d zero = _mm512_setzero_pd(), vr2 = _mm512_set1_pd(reach2);
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __mmask8 all = 0xFF;
+    auto gap = [&](__m512d p, __m512d lo, __m512d hi) {
+      return _mm512_maskz_max_pd(
+          all, _mm512_maskz_max_pd(all, _mm512_sub_pd(lo, p), _mm512_sub_pd(p, hi)), zero);
+    };
+    for (; j < je; j += 8) {
+      const std::size_t left = je - j;
+      const __mmask8 valid = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1);
+      __m512d px = _mm512_maskz_loadu_pd(valid, sx + j);
+      __m512d py = _mm512_maskz_loadu_pd(valid, sy + j);
+      __m512d pz = D == 3 ? _mm512_maskz_loadu_pd(valid, sz + j) : zero;
+      if (shifted) {
+        px = _mm512_add_pd(px, v0);
+        py = _mm512_add_pd(py, v1);
+        if constexpr (D == 3) pz = _mm512_add_pd(pz, v2);
+      }
+      const __m512d gx = gap(px, lo0, hi0), gy = gap(py, lo1, hi1);
+      __m512d d2 = _mm512_fmadd_pd(gy, gy, _mm512_mul_pd(gx, gx));
+      if constexpr (D == 3) {
+        const __m512d gz = gap(pz, lo2, hi2);
+        d2 = _mm512_fmadd_pd(gz, gz, d2);
+      }
+      const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, d2, vr2, _CMP_LT_OQ);
+      _mm512_storeu_pd(list.x.data() + n, _mm512_maskz_compress_pd(keep, px));
+      _mm512_storeu_pd(list.y.data() + n, _mm512_maskz_compress_pd(keep, py));
+      if constexpr (D == 3) _mm512_storeu_pd(list.z.data() + n, _mm512_maskz_compress_pd(keep, pz));
+      const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(int(j)), lane);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(list.j.data() + n),
+                          _mm256_maskz_compress_epi32(keep, idx));
+      n += std::size_t(__builtin_popcount(unsigned(keep)));
+    }
+    list.n = n;
+    return;
+  }
+#endif
   for (; j < je; ++j) {
     const S p[3] = {shifted ? sx[j] + s0 : sx[j], shifted ? sy[j] + s1 : sy[j],
                     D == 3 ? (shifted ? sz[j] + s2 : sz[j]) : S(0)};
