@@ -15,13 +15,10 @@
 #include <cstdint>
 #include <limits>
 #include <sph/core/types.hpp>
+#include <sph/solver/avx512.hpp>
 #include <sph/solver/compaction.hpp>
 #include <type_traits>
 #include <vector>
-
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 
 namespace sph::detail {
 
@@ -96,88 +93,29 @@ void append_near_box(const CellBox<S>& box, const Vec<S, D>& shift, const S* sx,
   const bool shifted = !shift.isZero();
   const S s0 = shift[0], s1 = shift[1], s2 = D == 3 ? shift[D - 1] : S(0);
   std::size_t n = list.n, j = jb;
-#if defined(__AVX512F__)
-  if constexpr (std::is_same_v<S, float>) {
-    const __m512 lo0 = _mm512_set1_ps(box.lo[0]), hi0 = _mm512_set1_ps(box.hi[0]);
-    const __m512 lo1 = _mm512_set1_ps(box.lo[1]), hi1 = _mm512_set1_ps(box.hi[1]);
-    const __m512 lo2 = _mm512_set1_ps(box.lo[2]), hi2 = _mm512_set1_ps(box.hi[2]);
-    const __m512 v0 = _mm512_set1_ps(s0), v1 = _mm512_set1_ps(s1), v2 = _mm512_set1_ps(s2);
-    const __m512 zero = _mm512_setzero_ps(), vr2 = _mm512_set1_ps(reach2);
-    const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    // (maskz_max with every lane set: GCC 12's _mm512_max_ps trips -Wmaybe-uninitialized)
-    const __mmask16 all = 0xFFFF;
-    auto gap = [&](__m512 p, __m512 lo, __m512 hi) {
-      return _mm512_maskz_max_ps(
-          all, _mm512_maskz_max_ps(all, _mm512_sub_ps(lo, p), _mm512_sub_ps(p, hi)), zero);
-    };
-    for (; j < je; j += 16) {
-      const std::size_t left = je - j;
-      const __mmask16 valid = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1);
-      __m512 px = _mm512_maskz_loadu_ps(valid, sx + j);
-      __m512 py = _mm512_maskz_loadu_ps(valid, sy + j);
-      __m512 pz = D == 3 ? _mm512_maskz_loadu_ps(valid, sz + j) : zero;
-      if (shifted) {
-        px = _mm512_add_ps(px, v0);
-        py = _mm512_add_ps(py, v1);
-        if constexpr (D == 3) pz = _mm512_add_ps(pz, v2);
+#if defined(SPH_AVX512)
+  if constexpr (std::is_same_v<S, float> || std::is_same_v<S, double>) {
+    using A = Avx512<S>;
+    const auto zero = A::zero(), vr2 = A::set1(reach2);
+    const typename A::Vec lo[3] = {A::set1(box.lo[0]), A::set1(box.lo[1]), A::set1(box.lo[2])};
+    const typename A::Vec hi[3] = {A::set1(box.hi[0]), A::set1(box.hi[1]), A::set1(box.hi[2])};
+    const typename A::Vec sv[3] = {A::set1(s0), A::set1(s1), A::set1(s2)};
+    const S* src[3] = {sx, sy, sz};
+    S* dst[3] = {list.x.data(), list.y.data(), list.z.data()};
+    for (; j < je; j += A::lanes) {
+      const auto valid = A::first(je - j);
+      typename A::Vec p[3];
+      auto d2 = zero;
+      for (int d = 0; d < D; ++d) {
+        p[d] = A::load(valid, src[d] + j);
+        if (shifted) p[d] = A::add(p[d], sv[d]);
+        const auto gap = A::max(A::max(A::sub(lo[d], p[d]), A::sub(p[d], hi[d])), zero);
+        d2 = d == 0 ? A::mul(gap, gap) : A::fmadd(gap, gap, d2);
       }
-      const __m512 gx = gap(px, lo0, hi0), gy = gap(py, lo1, hi1);
-      __m512 d2 = _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx));
-      if constexpr (D == 3) {
-        const __m512 gz = gap(pz, lo2, hi2);
-        d2 = _mm512_fmadd_ps(gz, gz, d2);
-      }
-      const __mmask16 keep = _mm512_mask_cmp_ps_mask(valid, d2, vr2, _CMP_LT_OQ);
-      _mm512_storeu_ps(list.x.data() + n, _mm512_maskz_compress_ps(keep, px));
-      _mm512_storeu_ps(list.y.data() + n, _mm512_maskz_compress_ps(keep, py));
-      if constexpr (D == 3) _mm512_storeu_ps(list.z.data() + n, _mm512_maskz_compress_ps(keep, pz));
-      const __m512i idx = _mm512_add_epi32(_mm512_set1_epi32(int(j)), lane);
-      _mm512_storeu_si512(list.j.data() + n, _mm512_maskz_compress_epi32(keep, idx));
-      n += std::size_t(__builtin_popcount(unsigned(keep)));
-    }
-    list.n = n;
-    return;
-  }
-#endif
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  // the same for double, 8 lanes (indices as 8 32-bit lanes)
-  if constexpr (std::is_same_v<S, double>) {
-    const __m512d lo0 = _mm512_set1_pd(box.lo[0]), hi0 = _mm512_set1_pd(box.hi[0]);
-    const __m512d lo1 = _mm512_set1_pd(box.lo[1]), hi1 = _mm512_set1_pd(box.hi[1]);
-    const __m512d lo2 = _mm512_set1_pd(box.lo[2]), hi2 = _mm512_set1_pd(box.hi[2]);
-    const __m512d v0 = _mm512_set1_pd(s0), v1 = _mm512_set1_pd(s1), v2 = _mm512_set1_pd(s2);
-    const __m512d zero = _mm512_setzero_pd(), vr2 = _mm512_set1_pd(reach2);
-    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    const __mmask8 all = 0xFF;
-    auto gap = [&](__m512d p, __m512d lo, __m512d hi) {
-      return _mm512_maskz_max_pd(
-          all, _mm512_maskz_max_pd(all, _mm512_sub_pd(lo, p), _mm512_sub_pd(p, hi)), zero);
-    };
-    for (; j < je; j += 8) {
-      const std::size_t left = je - j;
-      const __mmask8 valid = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1);
-      __m512d px = _mm512_maskz_loadu_pd(valid, sx + j);
-      __m512d py = _mm512_maskz_loadu_pd(valid, sy + j);
-      __m512d pz = D == 3 ? _mm512_maskz_loadu_pd(valid, sz + j) : zero;
-      if (shifted) {
-        px = _mm512_add_pd(px, v0);
-        py = _mm512_add_pd(py, v1);
-        if constexpr (D == 3) pz = _mm512_add_pd(pz, v2);
-      }
-      const __m512d gx = gap(px, lo0, hi0), gy = gap(py, lo1, hi1);
-      __m512d d2 = _mm512_fmadd_pd(gy, gy, _mm512_mul_pd(gx, gx));
-      if constexpr (D == 3) {
-        const __m512d gz = gap(pz, lo2, hi2);
-        d2 = _mm512_fmadd_pd(gz, gz, d2);
-      }
-      const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, d2, vr2, _CMP_LT_OQ);
-      _mm512_storeu_pd(list.x.data() + n, _mm512_maskz_compress_pd(keep, px));
-      _mm512_storeu_pd(list.y.data() + n, _mm512_maskz_compress_pd(keep, py));
-      if constexpr (D == 3) _mm512_storeu_pd(list.z.data() + n, _mm512_maskz_compress_pd(keep, pz));
-      const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(int(j)), lane);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(list.j.data() + n),
-                          _mm256_maskz_compress_epi32(keep, idx));
-      n += std::size_t(__builtin_popcount(unsigned(keep)));
+      const auto keep = A::less(valid, d2, vr2);
+      for (int d = 0; d < D; ++d) A::store_packed(dst[d] + n, keep, p[d]);
+      A::store_packed(list.j.data() + n, keep, A::iota(j));
+      n += std::size_t(A::count(keep));
     }
     list.n = n;
     return;

@@ -9,11 +9,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <sph/solver/avx512.hpp>
 #include <type_traits>
-
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 
 namespace sph::detail {
 
@@ -60,58 +57,26 @@ inline __attribute__((always_inline)) std::size_t compact(S xi, S yi, S zi, cons
   std::size_t k = kb;
   // (n in a register: the stores through __m512i may alias buf.n)
   int n = buf.n;
-#if defined(__AVX512F__)
-  if constexpr (std::is_same_v<S, float>) {
-    const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
-    const __m512 vr2 = _mm512_set1_ps(r2max);
-    for (; k < ke && n < buf.capacity; k += 16) {
-      const std::size_t left = ke - k;
-      const __mmask16 valid = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1);
-      const __m512 rx = _mm512_sub_ps(vx, _mm512_maskz_loadu_ps(valid, sx + k));
-      const __m512 ry = _mm512_sub_ps(vy, _mm512_maskz_loadu_ps(valid, sy + k));
-      __m512 r2 = _mm512_fmadd_ps(ry, ry, _mm512_mul_ps(rx, rx));
-      __m512 rz = _mm512_setzero_ps();
+#if defined(SPH_AVX512)
+  if constexpr (std::is_same_v<S, float> || std::is_same_v<S, double>) {
+    using A = Avx512<S>;
+    const auto vx = A::set1(xi), vy = A::set1(yi), vz = A::set1(zi), vr2 = A::set1(r2max);
+    for (; k < ke && n < buf.capacity; k += A::lanes) {
+      const auto valid = A::first(ke - k);
+      const auto rx = A::sub(vx, A::load(valid, sx + k));
+      const auto ry = A::sub(vy, A::load(valid, sy + k));
+      auto r2 = A::fmadd(ry, ry, A::mul(rx, rx));
+      auto rz = A::zero();
       if constexpr (D == 3) {
-        rz = _mm512_sub_ps(vz, _mm512_maskz_loadu_ps(valid, sz + k));
-        r2 = _mm512_fmadd_ps(rz, rz, r2);
+        rz = A::sub(vz, A::load(valid, sz + k));
+        r2 = A::fmadd(rz, rz, r2);
       }
-      const __mmask16 hit = _mm512_mask_cmp_ps_mask(valid, r2, vr2, _CMP_LT_OQ);
-      _mm512_storeu_ps(buf.rx + n, _mm512_maskz_compress_ps(hit, rx));
-      _mm512_storeu_ps(buf.ry + n, _mm512_maskz_compress_ps(hit, ry));
-      _mm512_storeu_ps(buf.rz + n, _mm512_maskz_compress_ps(hit, rz));
-      const __m512i idx = _mm512_maskz_loadu_epi32(valid, sj + k);
-      _mm512_storeu_si512(buf.j + n, _mm512_maskz_compress_epi32(hit, idx));
-      n += __builtin_popcount(unsigned(hit));
-    }
-    buf.n = n;
-    return k < ke ? k : ke;
-  }
-#endif
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  // The same for double, 8 lanes (the indices are compressed as 8 32-bit lanes): without it
-  // double runs the scalar loop below, at half the rate (docs/performance.md, 1.9x measured).
-  if constexpr (std::is_same_v<S, double>) {
-    const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi);
-    const __m512d vr2 = _mm512_set1_pd(r2max);
-    for (; k < ke && n < buf.capacity; k += 8) {
-      const std::size_t left = ke - k;
-      const __mmask8 valid = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1);
-      const __m512d rx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(valid, sx + k));
-      const __m512d ry = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(valid, sy + k));
-      __m512d r2 = _mm512_fmadd_pd(ry, ry, _mm512_mul_pd(rx, rx));
-      __m512d rz = _mm512_setzero_pd();
-      if constexpr (D == 3) {
-        rz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(valid, sz + k));
-        r2 = _mm512_fmadd_pd(rz, rz, r2);
-      }
-      const __mmask8 hit = _mm512_mask_cmp_pd_mask(valid, r2, vr2, _CMP_LT_OQ);
-      _mm512_storeu_pd(buf.rx + n, _mm512_maskz_compress_pd(hit, rx));
-      _mm512_storeu_pd(buf.ry + n, _mm512_maskz_compress_pd(hit, ry));
-      _mm512_storeu_pd(buf.rz + n, _mm512_maskz_compress_pd(hit, rz));
-      const __m256i idx = _mm256_maskz_loadu_epi32(valid, sj + k);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(buf.j + n),
-                          _mm256_maskz_compress_epi32(hit, idx));
-      n += __builtin_popcount(unsigned(hit));
+      const auto hit = A::less(valid, r2, vr2);
+      A::store_packed(buf.rx + n, hit, rx);
+      A::store_packed(buf.ry + n, hit, ry);
+      A::store_packed(buf.rz + n, hit, rz);
+      A::store_packed(buf.j + n, hit, A::load_index(valid, sj + k));
+      n += A::count(hit);
     }
     buf.n = n;
     return k < ke ? k : ke;
