@@ -4,7 +4,7 @@
 //   build/bench/bench_solver                                        # default run, ~1.5 minutes
 //   build/bench/bench_solver --benchmark_filter='rates/float/artificial/none/N:150000'
 //   build/bench/bench_solver --benchmark_filter='N:1000000'         # the N = 1e6 cases (opt-in)
-//   SPH_BENCH_LARGE=1 build/bench/bench_solver                      # everything, N = 1e6 too
+//   SPH_BENCH_LARGE=1 build/bench/bench_solver                      # everything, N = 1e6, 2e6 too
 //   build/bench/bench_solver --benchmark_min_time=0.01              # quick functional run
 //
 // Benchmarks (names are family/scalar/.../N:<target N>/threads:<T>/real_time):
@@ -14,6 +14,10 @@
 //   step/float/<integrator>/<viscosity>/xsph   one whole solver.step(): re-sort by cell plus
 //                                              the integrator's stages (2 evaluations for
 //                                              predictor-corrector and symplectic, 1 for Verlet)
+//   step/float/symplectic/case13               the recommended composition's step (delta-SPH,
+//                                              shifting, no viscosity, no XSPH), and with
+//                                              -zero-terms-evaluated the same with alpha = 0
+//                                              and XSPH epsilon = 0 computed
 // Every time is wall-clock (UseRealTime), so the rates are per elapsed second.
 //
 // Counters:
@@ -111,14 +115,22 @@ sph::InitialParticles<S, D> marin(double dx, bool ghost_nodes) {
 }
 
 template <class S, class Visc, class Integ, class Transport, class Shifting = sph::NoShifting,
-          class Boundary = sph::DynamicBoundary<S>, class Tensile = sph::NoTensileCorrection>
-using SolverT = sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, Visc,
-                            sph::NoDensityTreatment, Integ, Boundary, Transport, Shifting, Tensile>;
+          class Boundary = sph::DynamicBoundary<S>, class Tensile = sph::NoTensileCorrection,
+          class Density = sph::NoDensityTreatment>
+using SolverT = sph::Solver<S, D, sph::WendlandC2<S, D>, sph::Tait<S>, Visc, Density, Integ,
+                            Boundary, Transport, Shifting, Tensile>;
 
-/// The solver as run_scene / run_with_integrator compose it (alpha = 0.1, nu = 1e-6 m^2/s,
-/// XSPH eps = 0.5, courant 0.2, the example's domain).
+/// The run-time coefficients of a benchmark's composition: the paper's by default; the
+/// recommended case 13 has alpha = 0 and no XSPH.
+struct Coefficients {
+  double alpha = 0.1;  ///< artificial viscosity
+  double xsph = 0.5;   ///< XSPH epsilon
+};
+
+/// The solver as run_scene / run_with_integrator compose it (alpha and XSPH eps from k,
+/// nu = 1e-6 m^2/s, delta-SPH 0.1, courant 0.2, the example's domain).
 template <class Solver>
-Solver* make_solver(double dx_d) {
+Solver* make_solver(double dx_d, const Coefficients& k) {
   using S = typename Solver::scalar_type;
   using Visc = std::remove_cvref_t<decltype(std::declval<Solver>().components().viscosity)>;
   using Integ = std::remove_cvref_t<decltype(std::declval<Solver>().components().integrator)>;
@@ -126,6 +138,7 @@ Solver* make_solver(double dx_d) {
   using Shifting = std::remove_cvref_t<decltype(std::declval<Solver>().components().shifting)>;
   using Boundary = std::remove_cvref_t<decltype(std::declval<Solver>().components().boundary)>;
   using Tensile = std::remove_cvref_t<decltype(std::declval<Solver>().components().tensile)>;
+  using Density = std::remove_cvref_t<decltype(std::declval<Solver>().components().density)>;
   using Vector = sph::Vec<S, D>;
   const S dx = S(dx_d), h = S(1.3) * dx;
   const auto& sc = marin_scene();
@@ -145,13 +158,22 @@ Solver* make_solver(double dx_d) {
   Visc visc = [&] {
     if constexpr (Visc::uses_sps) {
       return Visc({.nu0 = S(1e-6), .h = h, .dl = dx});
+    } else if constexpr (Visc::has_pi) {
+      return Visc({.alpha = S(k.alpha), .h = h, .c0 = c0});
     } else {
-      return Visc({.alpha = S(0.1), .h = h, .c0 = c0});
+      return Visc{};
     }
   }();
-  Transport transport = [] {
+  Density density = [&] {
+    if constexpr (Density::diffuses) {
+      return Density({.delta = S(0.1), .h = h, .c0 = c0, .rho0 = rho0, .g = S(sc.g)});
+    } else {
+      return Density{};
+    }
+  }();
+  Transport transport = [&] {
     if constexpr (Transport::enabled) {
-      return Transport(S(0.5));
+      return Transport(S(k.xsph));
     } else {
       return Transport{};
     }
@@ -180,7 +202,7 @@ Solver* make_solver(double dx_d) {
   typename Solver::ComponentsType comp{sph::WendlandC2<S, D>(h),
                                        eos,
                                        visc,
-                                       sph::NoDensityTreatment{},
+                                       density,
                                        Integ{},
                                        boundary,
                                        transport,
@@ -191,7 +213,7 @@ Solver* make_solver(double dx_d) {
 
 /// One solver alive at a time, kept while consecutive benchmarks share its key (family and N).
 template <class Solver>
-Solver* cached_solver(const std::string& key, long n, std::string& error) {
+Solver* cached_solver(const std::string& key, long n, const Coefficients& k, std::string& error) {
   static std::string held_key;
   static std::shared_ptr<void> held;
   static std::string held_error;
@@ -200,7 +222,7 @@ Solver* cached_solver(const std::string& key, long n, std::string& error) {
     held_key = key;
     held_error.clear();
     set_threads(hardware_threads());
-    auto* s = make_solver<Solver>(dx_for(n));
+    auto* s = make_solver<Solver>(dx_for(n), k);
     held = std::shared_ptr<void>(s, [](void* p) { delete static_cast<Solver*>(p); });
     for (int k = 0; k < kWarmupSteps && held_error.empty(); ++k) {
       if (auto fail = s->step()) held_error = fail->message();
@@ -235,12 +257,12 @@ void report(benchmark::State& state, const Solver& s, const sph::SolverCounters&
 
 /// (a) The interaction loop: one evaluate_rates() per iteration.
 template <class S, class Visc, class Transport>
-void BM_Rates(benchmark::State& state, std::string family) {
+void BM_Rates(benchmark::State& state, std::string family, Coefficients k) {
   using Solver = SolverT<S, Visc, sph::Symplectic<S, D>, Transport>;
   const long n = long(state.range(0));
   const int threads = int(state.range(1));
   std::string error;
-  Solver* s = cached_solver<Solver>(family + "/" + std::to_string(n), n, error);
+  Solver* s = cached_solver<Solver>(family + "/" + std::to_string(n), n, k, error);
   if (!error.empty()) {
     state.SkipWithError(("warm-up failed: " + error).c_str());
     for (auto _ : state) {
@@ -261,13 +283,14 @@ void BM_Rates(benchmark::State& state, std::string family) {
 /// Boundary = ModifiedDynamicBoundary: the ghost-node pass's, against the boundary pass; with
 /// Tensile: the tensile correction's, in the pair loop).
 template <class S, class Visc, class Integ, class Transport, class Shifting = sph::NoShifting,
-          class Boundary = sph::DynamicBoundary<S>, class Tensile = sph::NoTensileCorrection>
-void BM_Step(benchmark::State& state, std::string family) {
-  using Solver = SolverT<S, Visc, Integ, Transport, Shifting, Boundary, Tensile>;
+          class Boundary = sph::DynamicBoundary<S>, class Tensile = sph::NoTensileCorrection,
+          class Density = sph::NoDensityTreatment>
+void BM_Step(benchmark::State& state, std::string family, Coefficients k) {
+  using Solver = SolverT<S, Visc, Integ, Transport, Shifting, Boundary, Tensile, Density>;
   const long n = long(state.range(0));
   const int threads = int(state.range(1));
   std::string error;
-  Solver* s = cached_solver<Solver>(family + "/" + std::to_string(n), n, error);
+  Solver* s = cached_solver<Solver>(family + "/" + std::to_string(n), n, k, error);
   if (!error.empty()) {
     state.SkipWithError(("warm-up failed: " + error).c_str());
     for (auto _ : state) {
@@ -286,8 +309,8 @@ void BM_Step(benchmark::State& state, std::string family) {
 }
 
 template <class F>
-void add(const std::string& name, F fn, const std::vector<long>& sizes) {
-  auto* b = benchmark::RegisterBenchmark(name.c_str(), fn, name);
+void add(const std::string& name, F fn, const std::vector<long>& sizes, Coefficients k = {}) {
+  auto* b = benchmark::RegisterBenchmark(name.c_str(), fn, name, k);
   b->ArgNames({"N", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
   for (long n : sizes) {
     b->Args({n, 1});
@@ -301,7 +324,7 @@ void register_all(bool large) {
   using sph::NoXsph;
   using sph::Xsph;
   std::vector<long> sweep{10'000, 30'000, 100'000, 150'000, 300'000};
-  if (large) sweep.push_back(1'000'000);
+  if (large) sweep.insert(sweep.end(), {1'000'000, 2'000'000});
   std::vector<long> headline{150'000};
   if (large) headline.push_back(1'000'000);
 
@@ -341,6 +364,19 @@ void register_all(bool large) {
       BM_Step<float, ArtificialViscosity<float>, sph::Symplectic<float, D>, NoXsph>, headline);
   add("step/float/symplectic/laminar+sps/xsph",
       BM_Step<float, LaminarSpsViscosity<float>, sph::Symplectic<float, D>, Xsph<float>>, sweep);
+  // the recommended composition (sph-dambreak --case 13): symplectic, delta-SPH, Fickian
+  // shifting, no viscosity, no XSPH; and the same equations with the zero terms evaluated, as
+  // the example composed it before NoViscosity (alpha = 0, XSPH epsilon = 0)
+  using Case13Density = sph::DeltaSph<float>;
+  using Shift = sph::FickianShifting<float, D>;
+  add("step/float/symplectic/case13",
+      BM_Step<float, sph::NoViscosity<float>, sph::Symplectic<float, D>, NoXsph, Shift,
+              sph::DynamicBoundary<float>, sph::NoTensileCorrection, Case13Density>,
+      headline);
+  add("step/float/symplectic/case13-zero-terms-evaluated",
+      BM_Step<float, ArtificialViscosity<float>, sph::Symplectic<float, D>, Xsph<float>, Shift,
+              sph::DynamicBoundary<float>, sph::NoTensileCorrection, Case13Density>,
+      headline, {.alpha = 0, .xsph = 0});
 }
 
 }  // namespace
@@ -351,7 +387,10 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("SPH_BENCH_LARGE")) large = std::strcmp(env, "0") != 0;
   for (int k = 1; k < argc; ++k) {
     const char* a = argv[k];
-    if (std::strncmp(a, "--benchmark_filter=", 19) == 0 && std::strstr(a, "1000000")) large = true;
+    if (std::strncmp(a, "--benchmark_filter=", 19) == 0 &&
+        (std::strstr(a, "1000000") || std::strstr(a, "2000000"))) {
+      large = true;
+    }
   }
   register_all(large);
   benchmark::AddCustomContext("sph_version", sph::version_string);

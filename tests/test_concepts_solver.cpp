@@ -68,6 +68,9 @@ static_assert(sph::WallViscosity<sph::ArtificialViscosity<float>>,
               "ArtificialViscosity has its wall_factor");
 static_assert(!sph::WallViscosity<sph::LaminarViscosity<double>>,
               "LaminarViscosity treats walls like fluid");
+static_assert(sph::Viscosity<sph::NoViscosity<float>> && !sph::NoViscosity<float>::has_pi &&
+                  !sph::NoViscosity<float>::has_lambda,
+              "NoViscosity models Viscosity and adds no term to the loop");
 static_assert(!sph::Viscosity<ViscosityWithoutNu>, "kinematic_viscosity() is required");
 static_assert(!sph::Viscosity<ViscosityWrongPrecision>,
               "terms() must return ViscousTerms<scalar_type>");

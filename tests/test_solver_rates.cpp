@@ -355,6 +355,49 @@ void loops_vs_reference() {
     t.delta = 0.1;
     compare_with_reference(s, t, sc.g, tol);
   }
+  SUBCASE("no viscosity + delta-SPH (the Euler equations of the recommended dam break)") {
+    WallScene<S, D> sc(25);
+    using Sol = SolverOf<S, D, sph::NoViscosity<S>, sph::DeltaSph<S>>;
+    const sph::DeltaSph<S> delta(
+        {.delta = S(0.1), .h = sc.n.h, .c0 = sc.n.c0, .rho0 = S(rho0), .g = S(sc.g)});
+    Sol s(components<Sol>(sc.n, sph::NoViscosity<S>{}, delta), sc.par, sc.init);
+    randomise_boundary_density(s, 26);
+    Terms t;
+    t.delta = 0.1;
+    compare_with_reference(s, t, sc.g, tol);
+  }
+}
+
+/// NoViscosity leaves out of the loop the term that ArtificialViscosity with alpha = 0 computes
+/// as zero: the two must step the same particles to the same bits.
+template <class S>
+void no_viscosity_is_alpha_zero() {
+  constexpr int D = 3;
+  WallScene<S, D> sc(27);
+  using Inviscid = SolverOf<S, D, sph::NoViscosity<S>, sph::DeltaSph<S>>;
+  using AlphaZero = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::DeltaSph<S>>;
+  const sph::DeltaSph<S> delta(
+      {.delta = S(0.1), .h = sc.n.h, .c0 = sc.n.c0, .rho0 = S(rho0), .g = S(sc.g)});
+  Inviscid a(components<Inviscid>(sc.n, sph::NoViscosity<S>{}, delta), sc.par, sc.init);
+  AlphaZero b(
+      components<AlphaZero>(
+          sc.n, sph::ArtificialViscosity<S>({.alpha = 0, .h = sc.n.h, .c0 = sc.n.c0}), delta),
+      sc.par, sc.init);
+  for (int step = 0; step < 20; ++step) {
+    a.step();
+    b.step();
+  }
+  REQUIRE(a.time() == b.time());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a.position(i) != b.position(i) || a.velocity(i) != b.velocity(i) ||
+        a.density(i) != b.density(i)) {
+      ++differing;
+    }
+  }
+  CHECK(differing == 0);
+  // the scene must move: the comparison is not of two resting states
+  CHECK(a.velocity(a.boundary_count()).norm() > 0);
 }
 
 }  // namespace
@@ -367,4 +410,10 @@ TEST_CASE("solver: fast loops match the equations evaluated pair by pair (double
 TEST_CASE("solver: fast loops match the equations evaluated pair by pair (float)") {
   SingleThread one;
   loops_vs_reference<float>();
+}
+
+TEST_CASE("solver: NoViscosity steps as ArtificialViscosity with alpha = 0, bit for bit") {
+  SingleThread one;
+  no_viscosity_is_alpha_zero<double>();
+  no_viscosity_is_alpha_zero<float>();
 }

@@ -51,10 +51,10 @@ Options (default in brackets; "scene:" marks the default scene's [run] value):
                       9-12 symplectic; in each group (no filter, artificial),
                       (no filter, laminar+sps), (MLS, artificial), (MLS, laminar+sps);
                       13: the recommended composition for this scene, symplectic +
-                      delta-SPH + fickian shifting, no artificial viscosity (alpha 0)
-                      and no XSPH: the most accurate composition measured at dx 0.04,
-                      0.03 and 0.024 (the paper's cases are unstable or late; see
-                      docs/dambreak.md, "Case 13")
+                      delta-SPH + fickian shifting, no viscosity (alpha 0, compiled
+                      without the term) and no XSPH: the most accurate composition
+                      measured at dx 0.04, 0.03 and 0.024 (the paper's cases are
+                      unstable or late; see docs/dambreak.md, "Case 13")
   --integrator NAME   predictor-corrector | verlet | symplectic  [symplectic]
   --filter NAME       none | mls | delta-sph                     [none]
   --viscosity NAME    artificial | laminar+sps                   [artificial]

@@ -44,6 +44,9 @@ struct RunResult {
   bool adapt_threads = true;  // the thread governor on (off with --fixed-threads)
   int ranks = 1;              // MPI processes
   std::string checkpoint;     // the last checkpoint written ("" if none)
+  // the viscosity and transport components the run was compiled with (run.hpp composes
+  // NoViscosity and NoXsph where alpha and epsilon are 0 in case 13)
+  std::string viscosity_component, transport_component;
   Metrics metrics;
 };
 
@@ -101,7 +104,9 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
                         {"tensile_correction", o.tensile},
                         {"boundary", o.boundary == "mdbc" ? "modified dynamic (mDBC)" : "dynamic"},
                         {"scalar", "float"},
-                        {"half", o.half}};
+                        {"half", o.half},
+                        {"compiled_viscosity", r.viscosity_component},
+                        {"compiled_transport", r.transport_component}};
   const sph::WallPressureSettings sensor;  // what recording.hpp reads the sensors with
   nlohmann::ordered_json faces = nlohmann::ordered_json::object();
   for (const auto& sn : o.scene.sensors) faces[sn.name] = sn.face_diameter;

@@ -107,6 +107,8 @@ RunResult run_scene(const Options& o, MakeComponents&& make_components) {
   r.adapt_threads = o.adapt_threads;
   r.ranks = part.ranks();
   r.spill = solver.parameters().monitor;
+  r.viscosity_component = Solver::ComponentsType::viscosity_type::name;
+  r.transport_component = Solver::ComponentsType::transport_type::name;
 
   const fs::path checkpoint_path = fs::path(o.out) / checkpoint_name;
   Recorder rec(o, writer);
@@ -284,17 +286,25 @@ template <template <class, int> class I, class B = sph::DynamicBoundary<S>,
 RunResult run_with_integrator(const Options& o, Integrator integrator) {
   constexpr bool ghost_nodes = sph::detail::interpolates_density<B>;
   auto with_kernel = [&]<class K>(K*) -> RunResult {
-    auto with_visc = [&]<class V>(V*) -> RunResult {
+    auto with_visc = [&]<class V, class X>(V*, X*) -> RunResult {
       auto with_filter = [&]<class F>(F*) -> RunResult {
         auto with_shifting = [&]<class Sh, class T>(Sh*, T*) -> RunResult {
-          using Solver =
-              sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, B, sph::Xsph<S>, Sh, T, Partition>;
+          using Solver = sph::Solver<S, D, K, sph::Tait<S>, V, F, I<S, D>, B, X, Sh, T, Partition>;
           return run_scene<Solver>(o, [&](S h, S dx, S c0, const sph::Tait<S>& eos) {
             V visc = [&] {
               if constexpr (V::uses_sps) {
                 return V({.nu0 = S(o.scene.nu), .h = h, .dl = dx});
-              } else {
+              } else if constexpr (V::has_pi) {
                 return V({.alpha = S(o.alpha), .h = h, .c0 = c0, .wall_factor = S(o.wall_factor)});
+              } else {
+                return V{};
+              }
+            }();
+            X transport = [&] {
+              if constexpr (X::enabled) {
+                return X(S(o.xsph));
+              } else {
+                return X{};
               }
             }();
             F filter = [&] {
@@ -331,15 +341,9 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
                 return T{};
               }
             }();
-            return typename Solver::ComponentsType{K(h),
-                                                   eos,
-                                                   visc,
-                                                   filter,
-                                                   integrator,
-                                                   boundary(S(o.scene.rho0)),
-                                                   sph::Xsph<S>(S(o.xsph)),
-                                                   shifting,
-                                                   tensile};
+            return typename Solver::ComponentsType{K(h),      eos,        visc,
+                                                   filter,    integrator, boundary(S(o.scene.rho0)),
+                                                   transport, shifting,   tensile};
           });
         };
         using NoTensile = sph::NoTensileCorrection;
@@ -359,14 +363,30 @@ RunResult run_with_integrator(const Options& o, Integrator integrator) {
         return with_shifting(static_cast<sph::NoShifting*>(nullptr),
                              static_cast<NoTensile*>(nullptr));
       };
-      if (o.filter == "mls") return with_filter(static_cast<sph::MlsFilter*>(nullptr));
-      if (o.filter == "delta-sph") return with_filter(static_cast<sph::DeltaSph<S>*>(nullptr));
-      return with_filter(static_cast<sph::NoDensityTreatment*>(nullptr));
+      if constexpr (!X::enabled) {
+        return with_filter(static_cast<sph::DeltaSph<S>*>(nullptr));
+      } else {
+        if (o.filter == "mls") return with_filter(static_cast<sph::MlsFilter*>(nullptr));
+        if (o.filter == "delta-sph") return with_filter(static_cast<sph::DeltaSph<S>*>(nullptr));
+        return with_filter(static_cast<sph::NoDensityTreatment*>(nullptr));
+      }
     };
+    using Xsph = sph::Xsph<S>;
     if (o.viscosity == "laminar+sps") {
-      return with_visc(static_cast<sph::LaminarSpsViscosity<S>*>(nullptr));
+      return with_visc(static_cast<sph::LaminarSpsViscosity<S>*>(nullptr),
+                       static_cast<Xsph*>(nullptr));
     }
-    return with_visc(static_cast<sph::ArtificialViscosity<S>*>(nullptr));
+    // The recommended composition (case 13: alpha = 0, no XSPH, delta-SPH) without the terms
+    // that are zero in it: the same equations and the same results, at less cost per pair.
+    // Other compositions with alpha = 0 or epsilon = 0 evaluate the zero terms.
+    if constexpr (std::is_same_v<K, sph::WendlandC2<S, D>>) {
+      if (o.alpha == 0 && o.xsph == 0 && o.filter == "delta-sph") {
+        return with_visc(static_cast<sph::NoViscosity<S>*>(nullptr),
+                         static_cast<sph::NoXsph*>(nullptr));
+      }
+    }
+    return with_visc(static_cast<sph::ArtificialViscosity<S>*>(nullptr),
+                     static_cast<Xsph*>(nullptr));
   };
   if constexpr (!ghost_nodes) {
     if (o.kernel == "cubic") return with_kernel(static_cast<sph::CubicSpline<S, D>*>(nullptr));

@@ -40,6 +40,7 @@
 #include <sph/viscosity/artificial.hpp>
 #include <sph/viscosity/laminar.hpp>
 #include <sph/viscosity/laminar_sps.hpp>
+#include <sph/viscosity/none.hpp>
 #include <sph/density/concepts.hpp>
 #include <sph/density/none.hpp>
 #include <sph/density/shepard.hpp>
