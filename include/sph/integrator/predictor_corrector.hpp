@@ -39,28 +39,26 @@ class PredictorCorrector {
       v0[std::size_t(d)] = v0_[std::size_t(d)].data();
     }
     S* rho0 = rho0_.data();
-    detail::parallel_for(evo, [&](std::size_t i) {
-      if (i >= mov.first && i < mov.second) {
-        for (std::size_t d = 0; d < std::size_t(D); ++d) {
-          x0[d][i] = P.x[d][i];
-          v0[d][i] = P.v[d][i];
-          P.x[d][i] += half * P.drift[d][i];
-          P.v[d][i] += half * P.a[d][i];
-        }
+    detail::parallel_for(mov, [&](std::size_t i) {
+      for (std::size_t d = 0; d < std::size_t(D); ++d) {
+        x0[d][i] = P.x[d][i];
+        v0[d][i] = P.v[d][i];
+        P.x[d][i] += half * P.drift[d][i];
+        P.v[d][i] += half * P.a[d][i];
       }
+    });
+    detail::parallel_for(evo, [&](std::size_t i) {
       rho0[i] = P.rho[i];
       P.rho[i] += half * P.drho[i];
     });
     sys.evaluate_rates();
-    detail::parallel_for(evo, [&](std::size_t i) {
-      if (i >= mov.first && i < mov.second) {
-        for (std::size_t d = 0; d < std::size_t(D); ++d) {
-          P.x[d][i] = x0[d][i] + dt * P.drift[d][i];
-          P.v[d][i] = v0[d][i] + dt * P.a[d][i];
-        }
+    detail::parallel_for(mov, [&](std::size_t i) {
+      for (std::size_t d = 0; d < std::size_t(D); ++d) {
+        P.x[d][i] = x0[d][i] + dt * P.drift[d][i];
+        P.v[d][i] = v0[d][i] + dt * P.a[d][i];
       }
-      P.rho[i] = rho0[i] + dt * P.drho[i];
     });
+    detail::parallel_for(evo, [&](std::size_t i) { P.rho[i] = rho0[i] + dt * P.drho[i]; });
     return dt;
   }
 

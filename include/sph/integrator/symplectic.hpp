@@ -40,27 +40,27 @@ class Symplectic {
     std::array<S*, D> v0;
     for (int d = 0; d < D; ++d) v0[std::size_t(d)] = v0_[std::size_t(d)].data();
     S* rho0 = rho0_.data();
-    detail::parallel_for(evo, [&](std::size_t i) {
-      if (i >= mov.first && i < mov.second) {
-        for (std::size_t d = 0; d < std::size_t(D); ++d) {
-          v0[d][i] = P.v[d][i];
-          P.x[d][i] += half * P.drift[d][i];
-          P.v[d][i] += half * P.a[d][i];
-        }
+    detail::parallel_for(mov, [&](std::size_t i) {
+      for (std::size_t d = 0; d < std::size_t(D); ++d) {
+        v0[d][i] = P.v[d][i];
+        P.x[d][i] += half * P.drift[d][i];
+        P.v[d][i] += half * P.a[d][i];
       }
+    });
+    detail::parallel_for(evo, [&](std::size_t i) {
       rho0[i] = P.rho[i];
       P.rho[i] += half * P.drho[i];
     });
     sys.evaluate_rates();
-    detail::parallel_for(evo, [&](std::size_t i) {
-      if (i >= mov.first && i < mov.second) {
-        for (std::size_t d = 0; d < std::size_t(D); ++d) {
-          const S v_half = P.v[d][i];
-          const S v_new = v0[d][i] + dt * P.a[d][i];
-          P.x[d][i] += half * (v_new + P.drift[d][i] - v_half);
-          P.v[d][i] = v_new;
-        }
+    detail::parallel_for(mov, [&](std::size_t i) {
+      for (std::size_t d = 0; d < std::size_t(D); ++d) {
+        const S v_half = P.v[d][i];
+        const S v_new = v0[d][i] + dt * P.a[d][i];
+        P.x[d][i] += half * (v_new + P.drift[d][i] - v_half);
+        P.v[d][i] = v_new;
       }
+    });
+    detail::parallel_for(evo, [&](std::size_t i) {
       const S eps = -P.drho[i] / P.rho[i] * dt;
       P.rho[i] = rho0[i] * (2 - eps) / (2 + eps);
     });

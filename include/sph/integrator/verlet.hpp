@@ -52,15 +52,15 @@ class Verlet {
     std::array<S*, D> vp;
     for (int d = 0; d < D; ++d) vp[std::size_t(d)] = v_prev_[std::size_t(d)].data();
     S* rp = rho_prev_.data();
-    detail::parallel_for(evo, [&](std::size_t i) {
-      if (i >= mov.first && i < mov.second) {
-        for (std::size_t d = 0; d < std::size_t(D); ++d) {
-          const S vn = P.v[d][i];
-          P.x[d][i] += dt * P.drift[d][i] + half_dt2 * P.a[d][i];
-          P.v[d][i] = (first_order ? vn : vp[d][i]) + vfac * P.a[d][i];
-          vp[d][i] = vn;
-        }
+    detail::parallel_for(mov, [&](std::size_t i) {
+      for (std::size_t d = 0; d < std::size_t(D); ++d) {
+        const S vn = P.v[d][i];
+        P.x[d][i] += dt * P.drift[d][i] + half_dt2 * P.a[d][i];
+        P.v[d][i] = (first_order ? vn : vp[d][i]) + vfac * P.a[d][i];
+        vp[d][i] = vn;
       }
+    });
+    detail::parallel_for(evo, [&](std::size_t i) {
       const S rn = P.rho[i];
       P.rho[i] = (first_order ? rn : rp[i]) + vfac * P.drho[i];
       rp[i] = rn;

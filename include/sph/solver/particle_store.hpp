@@ -12,6 +12,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <sph/core/parallel.hpp>
 #include <sph/core/types.hpp>
@@ -178,6 +179,24 @@ struct ParticleStore {
   void sort_boundary(const CellGrid<S, D>& grid) {
     sort_group(grid, 0, nb, boundary_bins, boundary_cells);
     for (auto& c : ghost_offset) apply_order(c, boundary_bins.order, scratch);
+  }
+
+  /// The largest squared distance of a fluid particle from where the last sort put it (in
+  /// parallel), +inf where a displacement is not finite.
+  S largest_move2() const {
+    std::array<const S*, D> now, then;
+    for (int d = 0; d < D; ++d) {
+      now[std::size_t(d)] = x[std::size_t(d)].data() + nb;
+      then[std::size_t(d)] = x_sorted[std::size_t(d)].data();
+    }
+    return parallel_max<S>({0, nf}, [&](std::size_t k) {
+      S d2 = 0;
+      for (std::size_t d = 0; d < std::size_t(D); ++d) {
+        const S dd = now[d][k] - then[d][k];
+        d2 += dd * dd;
+      }
+      return d2 <= std::numeric_limits<S>::max() ? d2 : std::numeric_limits<S>::infinity();
+    });
   }
 
   /// Sorts the fluid by cell, keeps the sorted positions and sets full_order to the order

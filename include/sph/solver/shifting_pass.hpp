@@ -38,16 +38,7 @@ void apply_shifting(const Shifting& shifting, Store& s, S dt) {
 /// put it; false also where a displacement is not finite.
 template <class Store, std::floating_point S>
 bool within_moves(const Store& s, S limit2) {
-  constexpr int D = int(Store::Vector::RowsAtCompileTime);
-  for (std::size_t k = 0; k < s.nf; ++k) {
-    S d2 = 0;
-    for (int d = 0; d < D; ++d) {
-      const S dd = s.x[std::size_t(d)][s.nb + k] - s.x_sorted[std::size_t(d)][k];
-      d2 += dd * dd;
-    }
-    if (!(d2 <= limit2)) return false;
-  }
-  return true;
+  return s.largest_move2() <= limit2;
 }
 
 /// True if every fluid position of s is finite (a sort needs them so).

@@ -131,9 +131,15 @@ requires(D == 2 || D == 3) class Solver {
     return {BoundaryT::evolves_density ? 0 : s_.nb, s_.nb + s_.nf};
   }
   /// Component d of every particle's position.
-  S* x(int d) { return s_.x[std::size_t(d)].data(); }
+  S* x(int d) {
+    handed_ = true;
+    return s_.x[std::size_t(d)].data();
+  }
   /// Component d of every particle's velocity.
-  S* v(int d) { return s_.v[std::size_t(d)].data(); }
+  S* v(int d) {
+    handed_ = true;
+    return s_.v[std::size_t(d)].data();
+  }
   /// Component d of every particle's acceleration, from the last evaluate_rates().
   S* a(int d) { return s_.a[std::size_t(d)].data(); }
   /// Component d of the velocity that moves the particles: the transport (XSPH) velocity, or
@@ -142,11 +148,14 @@ requires(D == 2 || D == 3) class Solver {
     if constexpr (uses_xsph) {
       return s_.drift[std::size_t(d)].data();
     } else {
-      return s_.v[std::size_t(d)].data();
+      return v(d);
     }
   }
   /// Every particle's density.
-  S* rho() { return s_.rho.data(); }
+  S* rho() {
+    handed_ = true;
+    return s_.rho.data();
+  }
   /// Every particle's density rate, from the last evaluate_rates().
   S* drho() { return s_.drho.data(); }
 
@@ -164,7 +173,8 @@ requires(D == 2 || D == 3) class Solver {
 
   /// Advances one step; returns the diagnosis if the monitor fired (the state is then that
   /// at the end of the failed step and must not be advanced further). State written through
-  /// x(), v() or rho() since the last step is checked first (detail::require_handed_state):
+  /// x(), v() or rho() since the last step is checked first (detail::require_handed_state; a
+  /// step that follows no call of these, nor of drift() without XSPH, skips the check):
   /// what a step cannot take throws sph::invalid_argument naming the particle, and changes
   /// nothing; fluid particles may be moved anywhere inside the domain. With
   /// SolverParameters::adapt_threads the step runs on the full OpenMP team or on one thread,
@@ -356,6 +366,9 @@ requires(D == 2 || D == 3) class Solver {
   /// of the lists' positions (check() reports it).
   int evaluations_in_step_ = 0;
   std::optional<Diagnosis> stale_lists_;
+  /// True once x(), v() or rho() handed out the state since the last step ended (or a
+  /// checkpoint was loaded): the next step checks it first.
+  bool handed_ = true;
   double time_ = 0;
   S last_dt_ = 0;
   SolverCounters counters_;

@@ -107,6 +107,7 @@ requires(
   counters_ = counters;
   c_.integrator = std::move(integrator);
   failure_.reset();
+  handed_ = true;
   // The same stable sorts the next step would apply first: idempotent, so the step that
   // follows sees exactly the order an uninterrupted run would.
   s_.sort_boundary(grid_);

@@ -72,7 +72,7 @@ requires(D == 2 ||
   const detail::ThreadCountScope threads(step_threads);
   if (step_threads == 1 && team > 1) ++counters_.single_thread_steps;
   bool filtered = false;
-  detail::require_handed_state(s_, grid_, p_.domain);
+  if (handed_) detail::require_handed_state(s_, grid_, p_.domain);
   sort_fluid();
   evaluations_in_step_ = 0;
   stale_lists_.reset();
@@ -101,6 +101,8 @@ requires(D == 2 ||
     }
   }
   failure_ = check(dt);
+  // (the integrator asked for x(), v() and rho(); what it wrote needs no check)
+  handed_ = false;
   // A filtered step costs more than its neighbours, and the first includes set-up: neither is
   // compared.
   const std::chrono::duration<double> took = std::chrono::steady_clock::now() - started;

@@ -3,10 +3,12 @@
 /// The stability monitor's checks after each step (see MonitorSettings): the first failure
 /// found, as a Diagnosis naming the particle, the quantity and the time, or the fluid particles
 /// to remove instead while MonitorSettings::max_excluded allows it.
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <sph/core/parallel.hpp>
 #include <sph/solver/monitor.hpp>
 #include <sph/solver/parameters.hpp>
 #include <string>
@@ -26,6 +28,41 @@ struct StepFacts {
   std::size_t removable;         ///< fluid particles this check may still remove
   std::size_t fluid_count;       ///< fluid particles of the run (the last is never removed)
 };
+
+/// True if no particle of s is one that stability_check acts on: every value finite, wall
+/// densities > 0, fluid densities within the band, fluid positions inside the domain along its
+/// non-periodic axes and below the spill height. A screen run in parallel and vectorised, so
+/// that a step in which every particle is fine (nearly every step) skips the ordered scan; it
+/// may flag particles the scan passes (fluid at or above the spill height inside the walls'
+/// footprint, halo copies), never one that the scan would remove or fail on.
+template <class Store, std::floating_point S, int D>
+bool nothing_to_check(const Store& s, const SolverParameters<S, D>& p) {
+  const S lo = p.rho0 * S(1 - p.monitor.density_band), hi = p.rho0 * S(1 + p.monitor.density_band);
+  const S largest = std::numeric_limits<S>::max();
+  const double spill_height = p.monitor.spill_height;
+  const S* rho = s.rho.data();
+  std::array<const S*, D> x, v;
+  std::array<S, D> xlo, xhi;
+  for (int d = 0; d < D; ++d) {
+    x[std::size_t(d)] = s.x[std::size_t(d)].data();
+    v[std::size_t(d)] = s.v[std::size_t(d)].data();
+    // a periodic axis: only finite
+    const bool periodic = p.domain.periodic[std::size_t(d)];
+    xlo[std::size_t(d)] = periodic ? -largest : p.domain.lo[d];
+    xhi[std::size_t(d)] = periodic ? largest : p.domain.hi[d];
+  }
+  const bool walls =
+      parallel_all_of({0, s.nb}, [&](std::size_t i) { return rho[i] > 0 && rho[i] <= largest; });
+  return walls && parallel_all_of({s.nb, s.nb + s.nf}, [&](std::size_t i) {
+           bool fine = (rho[i] >= lo) & (rho[i] <= hi) & (rho[i] <= largest) &
+                       (double(x[std::size_t(D - 1)][i]) < spill_height);
+           for (std::size_t d = 0; d < std::size_t(D); ++d) {
+             fine =
+                 fine & (x[d][i] >= xlo[d]) & (x[d][i] <= xhi[d]) & (std::abs(v[d][i]) <= largest);
+           }
+           return fine;
+         });
+}
 
 /// Runs the checks over the particles i of store s for which owned(i) (in a distributed run a
 /// rank's own; a halo copy is its owner's business). Returns the first failure; otherwise the
@@ -69,7 +106,8 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
   };
   const S lo = p.rho0 * S(1 - m.density_band), hi = p.rho0 * S(1 + m.density_band);
   const auto& dom = p.domain;
-  for (std::size_t i = 0; i < s.nb + s.nf; ++i) {
+  const std::size_t scanned = nothing_to_check(s, p) ? 0 : s.nb + s.nf;
+  for (std::size_t i = 0; i < scanned; ++i) {
     if (!owned(i)) continue;
     if (!std::isfinite(s.rho[i])) return fail(FailureCheck::non_finite, i, "density", s.rho[i]);
     bool removed = false;
@@ -130,6 +168,8 @@ std::optional<Diagnosis> stability_check(const Store& s, const SolverParameters<
 template <class Store, std::floating_point S, class Owned>
 std::optional<Diagnosis> beyond_skin(const Store& s, S skin, Owned&& owned) {
   constexpr int D = int(Store::Vector::RowsAtCompileTime);
+  // every fluid particle within skin/2 (nearly every step): no ordered search for the farthest
+  if (4 * s.largest_move2() <= skin * skin) return std::nullopt;
   S moved2 = 0;
   std::size_t farthest = s.nb;
   for (std::size_t i = s.nb; i < s.nb + s.nf; ++i) {
