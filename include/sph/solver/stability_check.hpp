@@ -54,11 +54,10 @@ bool nothing_to_check(const Store& s, const SolverParameters<S, D>& p) {
   const bool walls =
       parallel_all_of({0, s.nb}, [&](std::size_t i) { return rho[i] > 0 && rho[i] <= largest; });
   return walls && parallel_all_of({s.nb, s.nb + s.nf}, [&](std::size_t i) {
-           bool fine = (rho[i] >= lo) & (rho[i] <= hi) & (rho[i] <= largest) &
-                       (double(x[std::size_t(D - 1)][i]) < spill_height);
+           bool fine = rho[i] >= lo && rho[i] <= hi && rho[i] <= largest &&
+                       double(x[std::size_t(D - 1)][i]) < spill_height;
            for (std::size_t d = 0; d < std::size_t(D); ++d) {
-             fine =
-                 fine & (x[d][i] >= xlo[d]) & (x[d][i] <= xhi[d]) & (std::abs(v[d][i]) <= largest);
+             fine = fine && x[d][i] >= xlo[d] && x[d][i] <= xhi[d] && std::abs(v[d][i]) <= largest;
            }
            return fine;
          });
