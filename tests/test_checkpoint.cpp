@@ -236,6 +236,12 @@ TEST_CASE("checkpoint: damaged or foreign files are refused before anything is r
     CHECK_THROWS_WITH_AS(t.load_state(r), doctest::Contains("composition and parameters"),
                          sph::checkpoint_error);
     CHECK(t.time() == 0);
+    // both compositions named as C++ types, not as typeid's mangled names
+    for (const char* written_and_this : {"sph::Verlet<", "sph::Symplectic<"}) {
+      sph::StateReader again(w.bytes());
+      CHECK_THROWS_WITH_AS(t.load_state(again), doctest::Contains(written_and_this),
+                           sph::checkpoint_error);
+    }
   }
   SUBCASE("a solver with other parameters") {
     Column other = scene;

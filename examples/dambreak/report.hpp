@@ -183,8 +183,12 @@ inline void write_run_json(const std::filesystem::path& path, const Options& o,
 /// The summary of a run on standard output.
 inline void print_result(const Options& o, const RunResult& r) {
   const auto& m = r.metrics;
-  std::cout << composition_name(o) << ": " << r.status << " after " << r.simulated_time << " s, "
-            << r.steps << " steps, " << r.fluid << " fluid + " << r.boundary
+  // The composition as compiled: case 13's alpha = 0 and XSPH epsilon = 0 compile NoViscosity,
+  // which "artificial" would misname.
+  Options compiled = o;
+  if (r.viscosity_component == sph::NoViscosity<double>::name) compiled.viscosity = "no viscosity";
+  std::cout << composition_name(compiled) << ": " << r.status << " after " << r.simulated_time
+            << " s, " << r.steps << " steps, " << r.fluid << " fluid + " << r.boundary
             << " boundary particles, wall " << r.wall_seconds << " s, "
             << r.particle_steps_per_second << " particle-steps/s\n";
   if (!r.diagnosis.empty()) std::cout << "  diagnosis: " << r.diagnosis << "\n";

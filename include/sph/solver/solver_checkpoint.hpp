@@ -6,6 +6,8 @@
 /// integrator's history.
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
+#include <memory>
 #include <optional>
 #include <sph/io/checkpoint.hpp>
 #include <sph/solver/particle_io.hpp>
@@ -15,8 +17,36 @@
 #include <typeinfo>
 #include <utility>
 #include <vector>
+#if __has_include(<cxxabi.h>)
+#include <cxxabi.h>
+#endif
 
 namespace sph {
+
+namespace detail {
+
+/// A solver signature with its components' type written as C++ (sph::Components<...>) instead
+/// of typeid's mangled name, where the C++ ABI can demangle it: for the message that refuses a
+/// checkpoint of another composition. The signature itself stays mangled, so that checkpoints
+/// written before keep their signature.
+inline std::string readable_signature(const std::string& signature) {
+#if __has_include(<cxxabi.h>)
+  const std::size_t at = signature.find("D, ");
+  if (at == std::string::npos) return signature;
+  const std::size_t begin = at + 3, end = signature.find(' ', begin);
+  const std::string mangled = signature.substr(begin, end - begin);
+  int status = 0;
+  const std::unique_ptr<char, void (*)(void*)> name(
+      abi::__cxa_demangle(mangled.c_str(), nullptr, nullptr, &status), std::free);
+  if (status != 0 || !name) return signature;
+  return signature.substr(0, begin) + name.get() +
+         (end == std::string::npos ? std::string() : signature.substr(end));
+#else
+  return signature;
+#endif
+}
+
+}  // namespace detail
 
 /// \cond IMPLEMENTATION
 // (Doxygen documents these members where solver.hpp declares them.)
@@ -76,7 +106,11 @@ requires(
                         TransportT, ShiftingT, TensileT, PartitionT>::load_state(StateReader& r) {
   static_assert(CheckpointableIntegrator<IntegratorT>,
                 "the integrator must provide save_state/load_state to be checkpointed");
-  r.expect_text(signature(), "composition and parameters");
+  if (const std::string written = r.text("composition and parameters"); written != signature()) {
+    throw checkpoint_error("sph: checkpoint composition and parameters are '" +
+                           detail::readable_signature(written) + "', this run has '" +
+                           detail::readable_signature(signature()) + "'");
+  }
   std::size_t fluid_at_start = s_.nf;
   const auto particles = [&] {
     if constexpr (distributed) {
