@@ -33,14 +33,19 @@ void boundary_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S m
     append_runs(s, cell_box(s, ib, ie, R), runs, nruns,
                 std::array{RunGroup::fluid, RunGroup::ghost}, list);
     auto sweep = [&](S& dr) {
+      // (the pointers copied into the sweep: read through the lambda's captures, the loads
+      // became hardware gathers, slower on this Zen 5 machine, docs/performance.md)
+      const S* const vx = fvx;
+      const S* const vy = fvy;
+      const S* const vz = fvz;
 #pragma omp simd reduction(+ : dr)
       for (int k = 0; k < buf.n; ++k) {
         const std::size_t j = buf.j[k];
         const S fac =
             kernel.grad_factor(std::sqrt(squared_distance<D>(buf.rx[k], buf.ry[k], buf.rz[k])));
-        const S vz = D == 3 ? fvz[j] * buf.rz[k] : S(0);
+        const S vzr = D == 3 ? vz[j] * buf.rz[k] : S(0);
         // v_ab . r_ab with v_a = 0: boundary particles do not move.
-        const S vr = -(fvx[j] * buf.rx[k] + fvy[j] * buf.ry[k] + vz);
+        const S vr = -(vx[j] * buf.rx[k] + vy[j] * buf.ry[k] + vzr);
         dr += boundary.density_rate(BoundaryPair<S>{vr, fac});
       }
       buf.n = 0;

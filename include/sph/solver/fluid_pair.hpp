@@ -103,6 +103,10 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
   const S* svz = src.v[D - 1];
   const S* srho = src.rho;
   const S* spr = src.pr;
+  // (the stress arrays' pointers copied here, so that GCC sees their bases as loop-invariant
+  // and loads tau_b lane by lane; read through src, they became hardware gathers, 15-18 %
+  // slower on this Zen 5 machine, docs/performance.md)
+  const std::array<const S*, tau_size> stau = src.tau;
   S ax = 0, ay = 0, az = 0, dr = 0, xx = 0, xy = 0, xz = 0, mu_max = 0, pairs = 0;
   S cx = 0, cy = 0, cz = 0, div = 0;
   S r2_min = std::numeric_limits<S>::max();
@@ -142,7 +146,7 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
       S t[tau_size];
       for (int q = 0; q < tau_size; ++q) {
         t[q] = taui[std::size_t(q)];
-        if constexpr (JFluid) t[q] += src.tau[std::size_t(q)][j];
+        if constexpr (JFluid) t[q] += stau[std::size_t(q)][j];
       }
       if constexpr (D == 3) {
         gx += fac * (t[0] * rx + t[3] * ry + t[4] * rz);

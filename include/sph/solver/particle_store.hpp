@@ -184,16 +184,22 @@ struct ParticleStore {
   /// The largest squared distance of a fluid particle from where the last sort put it (in
   /// parallel), +inf where a displacement is not finite.
   S largest_move2() const {
-    std::array<const S*, D> now, then;
-    for (int d = 0; d < D; ++d) {
-      now[std::size_t(d)] = x[std::size_t(d)].data() + nb;
-      then[std::size_t(d)] = x_sorted[std::size_t(d)].data();
-    }
-    return parallel_max<S>({0, nf}, [&](std::size_t k) {
+    // (one pointer per axis, not an array of them: GCC turned the loads through an array of
+    // pointers into hardware gathers instead of contiguous loads)
+    const S* const x0 = x[0].data() + nb;
+    const S* const x1 = x[1].data() + nb;
+    const S* const x2 = x[D - 1].data() + nb;
+    const S* const sorted0 = x_sorted[0].data();
+    const S* const sorted1 = x_sorted[1].data();
+    const S* const sorted2 = x_sorted[D - 1].data();
+    return parallel_max<S>({0, nf}, [=](std::size_t k) {
       S d2 = 0;
-      for (std::size_t d = 0; d < std::size_t(D); ++d) {
-        const S dd = now[d][k] - then[d][k];
-        d2 += dd * dd;
+      const S d0 = x0[k] - sorted0[k], d1 = x1[k] - sorted1[k];
+      d2 += d0 * d0;
+      d2 += d1 * d1;
+      if constexpr (D == 3) {
+        const S dz = x2[k] - sorted2[k];
+        d2 += dz * dz;
       }
       return d2 <= std::numeric_limits<S>::max() ? d2 : std::numeric_limits<S>::infinity();
     });

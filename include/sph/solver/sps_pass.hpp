@@ -38,16 +38,22 @@ void sps_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) 
       // G_ab = sum_b (m_b/rho_b) (v_b - v_a)_a (grad_a W)_b, accumulated without m.
       S g[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
       auto sweep = [&] {
+        // (the arrays' pointers copied into the sweep: read through the captured arrays, the
+        // loads became hardware gathers, slower on this Zen 5 machine, docs/performance.md)
+        const S* const vx = vs[0];
+        const S* const vy = vs[1];
+        const S* const vz = vs[2];
+        const S* const rhoj = rho;
         S g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0, g5 = 0, g6 = 0, g7 = 0, g8 = 0;
 #pragma omp simd reduction(+ : g0, g1, g2, g3, g4, g5, g6, g7, g8)
         for (int q = 0; q < buf.n; ++q) {
           const std::size_t j = buf.j[q];
           const S f =
               kernel.grad_factor(std::sqrt(squared_distance<D>(buf.rx[q], buf.ry[q], buf.rz[q]))) /
-              rho[j];
+              rhoj[j];
           const S wx = f * buf.rx[q], wy = f * buf.ry[q], wz = f * buf.rz[q];
-          const S ux = vs[0][j] - vxi, uy = vs[1][j] - vyi;
-          const S uz = D == 3 ? vs[2][j] - vzi : S(0);
+          const S ux = vx[j] - vxi, uy = vy[j] - vyi;
+          const S uz = D == 3 ? vz[j] - vzi : S(0);
           g0 += ux * wx;
           g1 += ux * wy;
           g2 += ux * wz;
