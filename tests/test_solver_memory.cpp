@@ -57,13 +57,15 @@ void memory_differences() {
   CHECK(sym1 - bytes_after<Sym>(0, sc, art) == doctest::Approx((D + 1) * sz).epsilon(1e-12));
   CHECK(bytes_after<Ver>(1, sc, art) == doctest::Approx(sym1).epsilon(1e-12));
   CHECK(bytes_after<PC>(1, sc, art) - sym1 == doctest::Approx(D * sz).epsilon(1e-12));
-  // SPS adds the D (D + 1) / 2 components of tau over all particles; laminar alone adds none.
+  // SPS adds the D (D + 1) / 2 components of tau over all particles, padded to 8 where the
+  // fluid pass transposes the records (float, 3D, AVX-512); laminar alone adds none.
   using Lam = SolverOf<S, D, sph::LaminarViscosity<S>>;
   using Sps = SolverOf<S, D, sph::LaminarSpsViscosity<S>>;
   const double art0 = bytes_after<Sym>(0, sc, art);
   CHECK(bytes_after<Lam>(0, sc, laminar(sc.n)) == art0);
   CHECK(bytes_after<Sps>(0, sc, laminar_sps(sc.n)) - art0 ==
-        doctest::Approx(D * (D + 1) / 2 * sz).epsilon(1e-12));
+        doctest::Approx((sph::detail::transposes_stress<S, D> ? 8 : D * (D + 1) / 2) * sz)
+            .epsilon(1e-12));
   // XSPH adds the D components of the drift velocity over all particles.
   using X = SolverOf<S, D, sph::ArtificialViscosity<S>, sph::NoDensityTreatment,
                      sph::Symplectic<S, D>, sph::Xsph<S>>;
@@ -94,10 +96,10 @@ void sizeof_without_sps() {
   static_assert(sizeof(LaminarSameSize<S>) == sizeof(sph::LaminarSpsViscosity<S>),
                 "the stand-in viscosity must have the size of LaminarSpsViscosity");
   static_assert(!Without::uses_sps && WithSps::uses_sps, "only one composition uses SPS");
-  // The tau arrays are the whole difference. sizeof is a multiple of the alignment, which is 16
-  // where Eigen aligns a member (Vec<double, 2> in the parameters), so there the difference is
-  // the tau arrays rounded to it; were tau stored regardless, the difference would be 0.
-  constexpr std::size_t tau_bytes = WithSps::tau_size * sizeof(std::vector<S>);
+  // The tau records' vector is the whole difference. sizeof is a multiple of the alignment,
+  // which is 16 where Eigen aligns a member (Vec<double, 2> in the parameters), so there the
+  // difference is the vector rounded to it; were tau stored regardless, the difference would be 0.
+  constexpr std::size_t tau_bytes = sizeof(std::vector<sph::detail::StressRecord<S, D>>);
   constexpr std::size_t align = alignof(Without);
   static_assert(alignof(WithSps) == align, "same alignment");
   const std::size_t diff = sizeof(WithSps) - sizeof(Without);

@@ -310,11 +310,11 @@ class MpiPartition {
         comm_,
         [&](std::size_t i) {
           Tau t{};
-          for (int q = 0; q < Store::tau_size; ++q) t.tau[q] = s.tau[std::size_t(q)][i];
+          for (int q = 0; q < Store::tau_size; ++q) t.tau[q] = s.tau[i].c[q];
           return t;
         },
         [&](std::size_t i, const Tau& t) {
-          for (int q = 0; q < Store::tau_size; ++q) s.tau[std::size_t(q)][i] = t.tau[q];
+          for (int q = 0; q < Store::tau_size; ++q) s.tau[i].c[q] = t.tau[q];
         });
   }
 

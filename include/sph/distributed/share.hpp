@@ -33,9 +33,7 @@ void resize_store(Store& s, std::size_t n) {
   s.pr.resize(n);
   s.drho.resize(n);
   s.id.resize(n);
-  if constexpr (Store::has_sps) {
-    for (auto& c : s.tau) c.resize(n);
-  }
+  if constexpr (Store::has_sps) s.tau.resize(n);
 }
 
 /// A rank's share of a whole particle set.

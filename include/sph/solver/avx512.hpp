@@ -53,6 +53,46 @@ struct Avx512<float> {
     _mm512_storeu_si512(p, _mm512_maskz_compress_epi32(m, i));
   }
   static int count(Mask m) { return __builtin_popcount(unsigned(m)); }
+
+  /// Loads the 8-float records at records + 8 j[k] for the 16 indices j[0..15] and stores their
+  /// first Rows elements transposed: out[d * stride + k] = element d of record j[k]. Two records
+  /// per register, then per 256-bit half the 8 x 8 transpose (unpack, shuffle, and one lane
+  /// permute per row): 16 loads and about 3 instructions per row instead of 16 scalar loads
+  /// and inserts. out and stride must keep each row 64-byte aligned.
+  template <int Rows>
+  static void load_records_transposed(const float* records, const std::uint32_t* j, float* out,
+                                      std::size_t stride) {
+    static_assert(Rows >= 1 && Rows <= 8, "a record holds 8 floats");
+    __m512 z[8];
+    for (int k = 0; k < 8; ++k) {
+      const __m256 lo = _mm256_loadu_ps(records + 8 * std::size_t(j[k]));
+      const __m256 hi = _mm256_loadu_ps(records + 8 * std::size_t(j[k + 8]));
+      z[k] = _mm512_castpd_ps(_mm512_maskz_insertf64x4(
+          __mmask8(0xFF), _mm512_castps_pd(_mm512_castps256_ps512(lo)), _mm256_castps_pd(hi), 1));
+    }
+    // per 128-bit lane: records 2k and 2k + 1 interleaved, then elements e (e + 4) of records
+    // 4h .. 4h + 3 in u[4h + e] (maskz forms with every lane set, as in max above)
+    __m512 t[8], u[8];
+    for (int k = 0; k < 4; ++k) {
+      t[2 * k] = _mm512_maskz_unpacklo_ps(Mask(0xFFFF), z[2 * k], z[2 * k + 1]);
+      t[2 * k + 1] = _mm512_maskz_unpackhi_ps(Mask(0xFFFF), z[2 * k], z[2 * k + 1]);
+    }
+    for (int h = 0; h < 2; ++h) {
+      u[4 * h] = _mm512_shuffle_ps(t[4 * h], t[4 * h + 2], 0x44);
+      u[4 * h + 1] = _mm512_shuffle_ps(t[4 * h], t[4 * h + 2], 0xEE);
+      u[4 * h + 2] = _mm512_shuffle_ps(t[4 * h + 1], t[4 * h + 3], 0x44);
+      u[4 * h + 3] = _mm512_shuffle_ps(t[4 * h + 1], t[4 * h + 3], 0xEE);
+    }
+    // element d < 4: 128-bit lanes 0 and 2 of u[d] and u[d + 4]; d >= 4: lanes 1 and 3
+    const __m512i low = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
+    const __m512i high =
+        _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    for (int d = 0; d < Rows; ++d) {
+      const __m512 row = d < 4 ? _mm512_permutex2var_ps(u[d], low, u[d + 4])
+                               : _mm512_permutex2var_ps(u[d - 4], high, u[d]);
+      _mm512_store_ps(out + std::size_t(d) * stride, row);
+    }
+  }
 };
 
 /// 8 double lanes; indices as 8 32-bit lanes of a __m256i.

@@ -69,9 +69,7 @@ struct SymmetryPlane {
     }
     s.rho.resize(n);
     s.pr.resize(n);
-    if constexpr (Store::has_sps) {
-      for (auto& c : s.tau) c.resize(n);
-    }
+    if constexpr (Store::has_sps) s.tau.resize(n);
     s.ghost_bins.keys.resize(s.ng);
     for (std::size_t g = 0; g < s.ng; ++g) {
       const std::size_t src = s.nb + sources[g];
@@ -113,7 +111,7 @@ struct SymmetryPlane {
       const auto [r, c] = symmetric_index<D>(q);
       const S sign = (r == axis) != (c == axis) ? S(-1) : S(1);
       for (std::size_t g = 0; g < s.ng; ++g) {
-        s.tau[std::size_t(q)][g0 + g] = sign * s.tau[std::size_t(q)][s.nb + s.ghost_source[g]];
+        s.tau[g0 + g].c[q] = sign * s.tau[s.nb + s.ghost_source[g]].c[q];
       }
     }
   }

@@ -11,10 +11,14 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <sph/density/concepts.hpp>
+#include <sph/solver/avx512.hpp>
 #include <sph/solver/compaction.hpp>
+#include <sph/solver/particle_store.hpp>
 #include <sph/viscosity/concepts.hpp>
+#include <type_traits>
 
 namespace sph::detail {
 
@@ -32,30 +36,55 @@ struct FluidSums {
 };
 
 /// Raw pointers to the arrays a pair loop reads for neighbour j.
-template <std::floating_point S, int D, int TauSize>
+template <std::floating_point S, int D>
 struct Source {
   std::array<const S*, D> x, v;
   const S* rho;
   const S* pr;
-  std::array<const S*, TauSize> tau;
+  const StressRecord<S, D>* tau;  ///< null without SPS
 };
 
 template <class Store>
 auto source(const Store& s) {
   using S = typename Store::Vector::Scalar;
   constexpr int D = int(Store::Vector::RowsAtCompileTime);
-  Source<S, D, Store::tau_size> src{};
+  Source<S, D> src{};
   for (int d = 0; d < D; ++d) {
     src.x[std::size_t(d)] = s.x[std::size_t(d)].data();
     src.v[std::size_t(d)] = s.v[std::size_t(d)].data();
   }
   src.rho = s.rho.data();
   src.pr = s.pr.data();
-  if constexpr (Store::has_sps) {
-    for (int k = 0; k < Store::tau_size; ++k)
-      src.tau[std::size_t(k)] = s.tau[std::size_t(k)].data();
-  }
+  if constexpr (Store::has_sps) src.tau = s.tau.data();
   return src;
+}
+
+/// The row length of stage_stress's output: one buffer's pairs, 64-byte aligned rows.
+template <std::floating_point S>
+inline constexpr std::size_t stress_stride = std::size_t(NeighbourBuffer<S>::capacity +
+                                                         NeighbourBuffer<S>::slack);
+
+/// Writes out[q * stress_stride + k] = component q of the stress record of neighbour buf.j[k],
+/// for k < buf.n rounded up to 16 (the lanes beyond buf.n read particle i's record).
+template <int TauSize, std::floating_point S, int D>
+inline void stage_stress([[maybe_unused]] const StressRecord<S, D>* records,
+                         [[maybe_unused]] const NeighbourBuffer<S>& buf,
+                         [[maybe_unused]] std::size_t i, [[maybe_unused]] S* out) {
+#if defined(SPH_AVX512)
+  if constexpr (transposes_stress<S, D>) {
+    static_assert(stress_stride<S> % 16 == 0, "each row must stay 64-byte aligned");
+    const float* base = records[0].c;
+    int k0 = 0;
+    for (; k0 + 16 <= buf.n; k0 += 16) {
+      Avx512<float>::load_records_transposed<TauSize>(base, buf.j + k0, out + k0, stress_stride<S>);
+    }
+    if (k0 < buf.n) {
+      std::uint32_t last[16];
+      for (int l = 0; l < 16; ++l) last[l] = k0 + l < buf.n ? buf.j[k0 + l] : std::uint32_t(i);
+      Avx512<float>::load_records_transposed<TauSize>(base, last, out + k0, stress_stride<S>);
+    }
+  }
+#endif
 }
 
 /// The viscosity of the pairs of a fluid particle with a fluid neighbour (JFluid) or with a
@@ -89,7 +118,7 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
   const S rhoi = s.rho[i], pri = s.pr[i];
   std::array<S, tau_size> taui{};
   if constexpr (uses_sps) {
-    for (int k = 0; k < tau_size; ++k) taui[std::size_t(k)] = s.tau[std::size_t(k)][i];
+    for (int k = 0; k < tau_size; ++k) taui[std::size_t(k)] = s.tau[i].c[k];
   }
   const S eta2 = pair_eta2(h);
   const std::size_t ghost0 = s.nb + s.nf;
@@ -103,10 +132,13 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
   const S* svz = src.v[D - 1];
   const S* srho = src.rho;
   const S* spr = src.pr;
-  // (the stress arrays' pointers copied here, so that GCC sees their bases as loop-invariant
-  // and loads tau_b lane by lane; read through src, they became hardware gathers, 15-18 %
-  // slower on this Zen 5 machine, docs/performance.md)
-  const std::array<const S*, tau_size> stau = src.tau;
+  // tau_b of the fluid neighbours: with AVX-512 (float, 3D) the records of each 16 are loaded
+  // whole and transposed into tau_j (avx512.hpp), which the loop reads in order; otherwise the
+  // loop reads the records by index
+  constexpr bool staged = uses_sps && JFluid && transposes_stress<S, D>;
+  alignas(64) S tau_j[staged ? tau_size : 1][staged ? stress_stride<S> : 1];
+  if constexpr (staged) stage_stress<tau_size>(src.tau, buf, i, &tau_j[0][0]);
+  const StressRecord<S, D>* const stau = src.tau;
   S ax = 0, ay = 0, az = 0, dr = 0, xx = 0, xy = 0, xz = 0, mu_max = 0, pairs = 0;
   S cx = 0, cy = 0, cz = 0, div = 0;
   S r2_min = std::numeric_limits<S>::max();
@@ -146,7 +178,11 @@ inline void fluid_pair_sums(const Comp& c, const Store& s, S h, std::size_t i, c
       S t[tau_size];
       for (int q = 0; q < tau_size; ++q) {
         t[q] = taui[std::size_t(q)];
-        if constexpr (JFluid) t[q] += stau[std::size_t(q)][j];
+        if constexpr (staged) {
+          t[q] += tau_j[q][k];
+        } else if constexpr (JFluid) {
+          t[q] += stau[j].c[q];
+        }
       }
       if constexpr (D == 3) {
         gx += fac * (t[0] * rx + t[3] * ry + t[4] * rz);

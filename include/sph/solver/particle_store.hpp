@@ -17,6 +17,7 @@
 #include <sph/core/parallel.hpp>
 #include <sph/core/types.hpp>
 #include <sph/neighbour/cell_grid.hpp>
+#include <sph/solver/avx512.hpp>
 #include <sph/solver/parameters.hpp>
 #include <type_traits>
 #include <utility>
@@ -30,6 +31,26 @@ struct Empty {};
 /// Number of independent components of a symmetric D x D tensor.
 template <int D>
 inline constexpr int symmetric_size = D*(D + 1) / 2;
+
+/// True where the fluid pass loads its neighbours' stress records whole, 16 at a time, and
+/// transposes them in registers (avx512.hpp) instead of gathering each component lane by lane.
+template <std::floating_point S, int D>
+inline constexpr bool transposes_stress =
+#if defined(SPH_AVX512)
+    std::is_same_v<S, float>&& D == 3;
+#else
+    false;
+#endif
+
+/// The SPS stress of one particle, tau / rho^2: its independent components in symmetric_index
+/// order. Where the fluid pass transposes the records (transposes_stress) they are padded to 8
+/// floats and aligned to 32 bytes, so that each loads as one half of a register; elsewhere a
+/// record is just its components.
+template <std::floating_point S, int D>
+struct alignas(transposes_stress<S, D> ? 32 : alignof(S)) StressRecord {
+  static constexpr int size = transposes_stress<S, D> ? 8 : symmetric_size<D>;
+  S c[size] = {};
+};
 
 /// Row and column of component k of a symmetric tensor stored as xx, yy, (zz), xy, (xz, yz).
 template <int D>
@@ -61,7 +82,7 @@ struct ParticleStore {
   std::vector<S> drho;
   std::vector<std::uint32_t> id;  ///< the index each particle had at construction
   [[no_unique_address]] std::conditional_t<Xsph, Components, Empty> drift;
-  [[no_unique_address]] std::conditional_t<Sps, std::array<std::vector<S>, tau_size>, Empty> tau;
+  [[no_unique_address]] std::conditional_t<Sps, std::vector<StressRecord<S, D>>, Empty> tau;
   /// The fluid's ShiftSums of the last rate evaluation, by fluid index (from nb): grad C along
   /// each axis, then div r. Written by every evaluation and read at the end of its step, before
   /// any sort, so they are not reordered with the particles.
@@ -103,9 +124,7 @@ struct ParticleStore {
     pr.assign(n, S(0));
     drho.assign(n, S(0));
     id.assign(n, 0);
-    if constexpr (Sps) {
-      for (auto& c : tau) c.assign(n, S(0));
-    }
+    if constexpr (Sps) tau.assign(n, StressRecord<S, D>{});
     auto set = [&](std::size_t i, const Vector& pos, const Vector& vel, S density) {
       for (int d = 0; d < D; ++d) {
         x[std::size_t(d)][i] = pos[d];
@@ -265,9 +284,7 @@ struct ParticleStore {
     if constexpr (Xsph) {
       for (const auto& c : drift) add(c);
     }
-    if constexpr (Sps) {
-      for (const auto& c : tau) add(c);
-    }
+    if constexpr (Sps) add(tau);
     if constexpr (Shift) {
       for (const auto& c : shift_sums) add(c);
     }

@@ -79,7 +79,7 @@ void sps_pass(const Comp& c, Store& s, const CellGrid<S, D>& grid, S R, S mass) 
       const Mat<S, D> tau = c.viscosity.sps_stress(strain, s.rho[i]) / (s.rho[i] * s.rho[i]);
       for (int q = 0; q < Store::tau_size; ++q) {
         const auto [r, col] = symmetric_index<D>(q);
-        s.tau[std::size_t(q)][i] = tau(r, col);
+        s.tau[i].c[q] = tau(r, col);
       }
     }
   });
