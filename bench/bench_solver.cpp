@@ -336,6 +336,8 @@ void register_all(bool large) {
       headline);
   add("rates/float/laminar+sps/xsph", BM_Rates<float, LaminarSpsViscosity<float>, Xsph<float>>,
       sweep);
+  add("rates/double/laminar+sps/xsph",
+      BM_Rates<double, LaminarSpsViscosity<double>, Xsph<double>>, headline);
   // (b) whole steps
   add("step/float/predictor-corrector/artificial/xsph",
       BM_Step<float, ArtificialViscosity<float>, sph::PredictorCorrector<float, D>, Xsph<float>>,
