@@ -35,6 +35,8 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
   FluidPassResult<S> result;
   const std::ptrdiff_t nc = std::ptrdiff_t(s.fluid_cells.size());
   const S r2max = R * R;
+  // (unused without OpenMP)
+  [[maybe_unused]] const int chunk = cells_per_chunk(s.fluid_cells.size());
   if constexpr (Store::has_shifting) {
     for (auto& c : s.shift_sums) c.resize(s.nf);
   }
@@ -45,7 +47,7 @@ FluidPassResult<S> fluid_pass(const Comp& c, Store& s, const CellGrid<S, D>& gri
     NeighbourBuffer<S> fluid_buf, bound_buf;
     CandidateList<S> fluid_list, bound_list;
     std::size_t t_closest = 0;
-#pragma omp for schedule(dynamic, 8) nowait
+#pragma omp for schedule(dynamic, chunk) nowait
     for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
       const std::size_t cell = s.fluid_cells[std::size_t(ci)];
       Runs<S, D> runs;

@@ -6,8 +6,10 @@
 ///
 /// Each particle sums over its own neighbours (no write conflicts, no atomics), so results do
 /// not depend on the number of threads.
+#include <algorithm>
 #include <array>
 #include <cstddef>
+#include <sph/core/thread_governor.hpp>
 #include <sph/neighbour/cell_grid.hpp>
 #include <sph/solver/cell_candidates.hpp>
 #include <sph/solver/compaction.hpp>
@@ -84,15 +86,26 @@ struct PairScratch {
   CandidateList<S> list;
 };
 
+/// Cells per chunk of a pair loop's dynamic schedule, for cell_count cells: about a 32nd of
+/// each thread's share, between 8 and 64. Longer chunks measured faster on two threads with
+/// many cells (docs/performance.md), and at least 32 chunks per thread keep the threads
+/// balanced where there are few. No result depends on it: each particle sums its own neighbours.
+inline int cells_per_chunk(std::size_t cell_count) {
+  const std::size_t per_thread = cell_count / std::size_t(32 * available_threads());
+  return int(std::clamp<std::size_t>(per_thread, 8, 64));
+}
+
 /// Calls f(cell, &scratch) for every cell in cells, in parallel over cells, each thread with
 /// its own scratch.
 template <std::floating_point S, class F>
 void parallel_over_cells(const std::vector<std::size_t>& cells, F&& f) {
   const std::ptrdiff_t nc = std::ptrdiff_t(cells.size());
+  // (unused without OpenMP)
+  [[maybe_unused]] const int chunk = cells_per_chunk(cells.size());
 #pragma omp parallel
   {
     PairScratch<S> scratch;
-#pragma omp for schedule(dynamic, 8)
+#pragma omp for schedule(dynamic, chunk)
     for (std::ptrdiff_t ci = 0; ci < nc; ++ci) f(cells[std::size_t(ci)], &scratch);
   }
 }
