@@ -37,7 +37,7 @@ inline constexpr int symmetric_size = D*(D + 1) / 2;
 template <std::floating_point S, int D>
 inline constexpr bool transposes_stress =
 #if defined(SPH_AVX512)
-    std::is_same_v<S, float>&& D == 3;
+    (std::is_same_v<S, float> && D == 3);
 #else
     false;
 #endif
